@@ -1,0 +1,670 @@
+#include "gltf_writer.h"
+
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "errors.h"
+#include "gltf_validator.h"
+
+namespace shellmorph {
+namespace {
+
+using Frames = std::vector<std::vector<Vec3>>;
+
+// ---------------------------------------------------------------------------
+// Tiny procedural meshes.
+
+//! The corner of the unit cube with bits (x, y, z) of `i`.
+Vec3 cube_corner(int i) { return Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1); }
+
+//! The six faces of the unit cube: four corner numbers each, and the outward
+//! normal.
+struct CubeFace {
+  std::array<int, 4> corners;  //!< around the face, either orientation
+  Vec3 outward;
+};
+std::vector<CubeFace> cube_faces() {
+  std::vector<CubeFace> faces;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const int a = 1 << ((axis + 1) % 3), b = 1 << ((axis + 2) % 3), s = side << axis;
+      Vec3 outward = Vec3::Zero();
+      outward[axis] = side ? 1 : -1;
+      faces.push_back({{s, s | a, s | a | b, s | b}, outward});
+    }
+  }
+  return faces;
+}
+
+//! Two triangles of quad (p, q, r, s), counter-clockwise seen from `outward`.
+void add_quad(const std::vector<Vec3>& positions, const std::array<int, 4>& quad,
+              const Vec3& outward, std::vector<Triangle>& triangles) {
+  Triangle first{quad[0], quad[1], quad[2]}, second{quad[0], quad[2], quad[3]};
+  const Vec3 normal =
+      (positions[quad[1]] - positions[quad[0]]).cross(positions[quad[2]] - positions[quad[0]]);
+  if (normal.dot(outward) < 0) {
+    std::swap(first[1], first[2]);
+    std::swap(second[1], second[2]);
+  }
+  triangles.push_back(first);
+  triangles.push_back(second);
+}
+
+//! The welded mesh of the unit cube: 8 vertices, 12 outward triangles.
+TriangleMesh welded_box() {
+  TriangleMesh mesh;
+  for (int i = 0; i < 8; ++i) mesh.positions.push_back(cube_corner(i));
+  for (const CubeFace& face : cube_faces()) {
+    add_quad(mesh.positions, face.corners, face.outward, mesh.triangles);
+  }
+  return mesh;
+}
+
+MeshFile box_file() {
+  MeshFile file;
+  file.path = "box.obj";
+  file.mesh = welded_box();
+  file.file_positions = file.mesh.positions;
+  file.file_triangles = file.mesh.triangles;
+  for (int v = 0; v < 8; ++v) file.welded_index.push_back(v);
+  for (int t = 0; t < 12; ++t) file.source_face.push_back(t);
+  return file;
+}
+
+//! The box with hard edges: each face has its own 4 vertices (24 in all),
+//! welded to the 8 corners.
+MeshFile split_box_file() {
+  MeshFile file;
+  file.path = "data/split box.obj";
+  file.mesh = welded_box();
+  for (const CubeFace& face : cube_faces()) {
+    const int first = static_cast<int>(file.file_positions.size());
+    for (const int corner : face.corners) {
+      file.file_positions.push_back(cube_corner(corner));
+      file.welded_index.push_back(corner);
+    }
+    add_quad(file.file_positions, {first, first + 1, first + 2, first + 3}, face.outward,
+             file.file_triangles);
+  }
+  for (int t = 0; t < 12; ++t) file.source_face.push_back(t);
+  return file;
+}
+
+//! The affine map of frame k of n: a growing rotation about z, non-uniform
+//! scaling and translation; frame 0 is the identity.
+Eigen::Affine3d frame_transform(int k, int n) {
+  const double t = static_cast<double>(k) / (n - 1);
+  return Eigen::Translation3d(0.1 * t, -0.2 * t, 0.3 * t) *
+         Eigen::AngleAxisd(0.8 * t, Vec3::UnitZ()) *
+         Eigen::Scaling(1.0 + 0.5 * t, 1.0, 1.0 - 0.25 * t);
+}
+
+Frames affine_frames(const TriangleMesh& mesh, int n) {
+  Frames frames(n);
+  for (int k = 0; k < n; ++k) {
+    for (const Vec3& p : mesh.positions) frames[k].push_back(frame_transform(k, n) * p);
+  }
+  return frames;
+}
+
+// ---------------------------------------------------------------------------
+// Files and reading back.
+
+//! A fresh directory under the test temp dir, removed with its files.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string name = ::testing::TempDir() + "/gltf_writer_test-XXXXXX";
+    if (::mkdtemp(name.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = name;
+  }
+  ~ScratchDir() {
+    for (const std::string& file : files()) ::unlink((path_ + "/" + file).c_str());
+    ::rmdir(path_.c_str());
+  }
+  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+
+  std::vector<std::string> files() const {
+    std::vector<std::string> names;
+    if (DIR* dir = ::opendir(path_.c_str())) {
+      while (const dirent* entry = ::readdir(dir)) {
+        const std::string name = entry->d_name;
+        if (name != "." && name != "..") names.push_back(name);
+      }
+      ::closedir(dir);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+ private:
+  std::string path_;
+};
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
+
+bool ends_with(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+tinygltf::Model load(const std::string& path) {
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string error, warning;
+  const bool loaded = ends_with(path, ".glb")
+                          ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
+                          : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  EXPECT_TRUE(loaded) << path << ": " << error;
+  EXPECT_EQ(warning, "") << path;
+  return model;
+}
+
+//! The bytes of a tightly packed accessor.
+const unsigned char* accessor_bytes(const tinygltf::Model& model, int index) {
+  const tinygltf::Accessor& accessor = model.accessors.at(index);
+  const tinygltf::BufferView& view = model.bufferViews.at(accessor.bufferView);
+  EXPECT_EQ(view.byteStride, 0u);
+  return model.buffers.at(view.buffer).data.data() + view.byteOffset + accessor.byteOffset;
+}
+
+std::vector<float> floats_of(const tinygltf::Model& model, int index) {
+  const tinygltf::Accessor& accessor = model.accessors.at(index);
+  EXPECT_EQ(accessor.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const size_t count = accessor.count * (accessor.type == TINYGLTF_TYPE_VEC3 ? 3 : 1);
+  std::vector<float> values(count);
+  std::memcpy(values.data(), accessor_bytes(model, index), count * sizeof(float));
+  return values;
+}
+
+std::vector<Eigen::Vector3f> vec3s_of(const tinygltf::Model& model, int index) {
+  EXPECT_EQ(model.accessors.at(index).type, TINYGLTF_TYPE_VEC3);
+  const std::vector<float> values = floats_of(model, index);
+  std::vector<Eigen::Vector3f> vectors;
+  for (size_t i = 0; i + 2 < values.size(); i += 3) {
+    vectors.emplace_back(values[i], values[i + 1], values[i + 2]);
+  }
+  return vectors;
+}
+
+std::vector<std::uint32_t> indices_of(const tinygltf::Model& model, int index) {
+  const tinygltf::Accessor& accessor = model.accessors.at(index);
+  std::vector<std::uint32_t> indices(accessor.count);
+  const unsigned char* bytes = accessor_bytes(model, index);
+  for (size_t i = 0; i < accessor.count; ++i) {
+    if (accessor.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+      std::uint16_t value;
+      std::memcpy(&value, bytes + 2 * i, 2);
+      indices[i] = value;
+    } else {
+      std::memcpy(&indices[i], bytes + 4 * i, 4);
+    }
+  }
+  return indices;
+}
+
+const tinygltf::Primitive& the_primitive(const tinygltf::Model& model) {
+  return model.meshes.at(0).primitives.at(0);
+}
+
+struct Case {
+  std::string name;
+  MeshFile source;
+};
+std::vector<Case> both_boxes() {
+  return {{"welded box", box_file()}, {"split box", split_box_file()}};
+}
+
+constexpr int kFrames = 5;
+constexpr double kFps = 12.0;
+
+GltfAnimationOptions options_at(double fps) {
+  GltfAnimationOptions options;
+  options.fps = fps;
+  return options;
+}
+
+// ---------------------------------------------------------------------------
+// Layout.
+
+TEST(GltfWriter, WritesOneTrianglePrimitiveWithOneTargetPerFrameAfterTheFirst) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+
+  EXPECT_EQ(model.asset.version, "2.0");
+  EXPECT_EQ(model.asset.generator, "shellmorph " SHELLMORPH_VERSION);
+  ASSERT_EQ(model.scenes.size(), 1u);
+  EXPECT_EQ(model.defaultScene, 0);
+  EXPECT_EQ(model.scenes[0].nodes, std::vector<int>{0});
+  ASSERT_EQ(model.nodes.size(), 1u);
+  EXPECT_EQ(model.nodes[0].mesh, 0);
+  ASSERT_EQ(model.meshes.size(), 1u);
+  ASSERT_EQ(model.meshes[0].primitives.size(), 1u);
+
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  EXPECT_EQ(primitive.mode, TINYGLTF_MODE_TRIANGLES);
+  EXPECT_EQ(primitive.attributes.size(), 2u);
+  EXPECT_EQ(model.accessors.at(primitive.indices).componentType,
+            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  ASSERT_EQ(primitive.targets.size(), static_cast<size_t>(kFrames - 1));
+  for (const auto& target : primitive.targets) {
+    EXPECT_EQ(target.size(), 2u);
+    EXPECT_EQ(target.count("POSITION"), 1u);
+    EXPECT_EQ(target.count("NORMAL"), 1u);
+  }
+
+  EXPECT_EQ(model.meshes[0].weights, std::vector<double>(kFrames - 1, 0.0));
+  const tinygltf::Value& names = model.meshes[0].extras.Get("targetNames");
+  ASSERT_TRUE(names.IsArray());
+  ASSERT_EQ(names.ArrayLen(), static_cast<size_t>(kFrames - 1));
+  EXPECT_EQ(names.Get(0).Get<std::string>(), "frame_0001");
+  EXPECT_EQ(names.Get(kFrames - 2).Get<std::string>(), "frame_0004");
+}
+
+TEST(GltfWriter, TheBaseIsTheSourceInItsFileLayout) {
+  ScratchDir dir;
+  const MeshFile source = split_box_file();
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+
+  const auto positions = vec3s_of(model, primitive.attributes.at("POSITION"));
+  ASSERT_EQ(positions.size(), source.file_positions.size());
+  for (size_t v = 0; v < positions.size(); ++v) {
+    EXPECT_EQ(positions[v], source.file_positions[v].cast<float>()) << "vertex " << v;
+  }
+  const auto indices = indices_of(model, primitive.indices);
+  ASSERT_EQ(indices.size(), 3 * source.file_triangles.size());
+  for (size_t t = 0; t < source.file_triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(indices[3 * t + c], static_cast<std::uint32_t>(source.file_triangles[t][c]));
+    }
+  }
+}
+
+TEST(GltfWriter, FloatAccessorBoundsAreExactAndPresentWhereRequired) {
+  ScratchDir dir;
+  const MeshFile source = split_box_file();
+  write_gltf_animation(dir / "box.gltf", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.gltf");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+
+  std::vector<int> required = {primitive.attributes.at("POSITION"),
+                               model.animations.at(0).samplers.at(0).input};
+  for (const auto& target : primitive.targets) required.push_back(target.at("POSITION"));
+  for (const int index : required) {
+    const tinygltf::Accessor& accessor = model.accessors[index];
+    EXPECT_FALSE(accessor.minValues.empty()) << "accessor " << index;
+    EXPECT_FALSE(accessor.maxValues.empty()) << "accessor " << index;
+  }
+  for (size_t index = 0; index < model.accessors.size(); ++index) {
+    const tinygltf::Accessor& accessor = model.accessors[index];
+    if (accessor.minValues.empty() || accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+      continue;
+    }
+    const size_t components = accessor.type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
+    ASSERT_EQ(accessor.minValues.size(), components);
+    ASSERT_EQ(accessor.maxValues.size(), components);
+    std::vector<double> low(components, INFINITY), high(components, -INFINITY);
+    const std::vector<float> values = floats_of(model, static_cast<int>(index));
+    for (size_t i = 0; i < values.size(); ++i) {
+      low[i % components] = std::min(low[i % components], double(values[i]));
+      high[i % components] = std::max(high[i % components], double(values[i]));
+    }
+    // Exact: the JSON numbers read back as the very floats in the buffer.
+    EXPECT_EQ(accessor.minValues, low) << "accessor " << index;
+    EXPECT_EQ(accessor.maxValues, high) << "accessor " << index;
+  }
+}
+
+TEST(GltfWriter, TheAnimationShowsExactlyOneTargetPerFrame) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+
+  ASSERT_EQ(model.animations.size(), 1u);
+  const tinygltf::Animation& animation = model.animations[0];
+  EXPECT_EQ(animation.name, "interpolation");
+  ASSERT_EQ(animation.channels.size(), 1u);
+  EXPECT_EQ(animation.channels[0].target_node, 0);
+  EXPECT_EQ(animation.channels[0].target_path, "weights");
+  ASSERT_EQ(animation.samplers.size(), 1u);
+  const tinygltf::AnimationSampler& sampler = animation.samplers[0];
+  EXPECT_EQ(sampler.interpolation, "LINEAR");
+
+  const std::vector<float> times = floats_of(model, sampler.input);
+  ASSERT_EQ(times.size(), static_cast<size_t>(kFrames));
+  for (int k = 0; k < kFrames; ++k) EXPECT_EQ(times[k], static_cast<float>(k / kFps));
+
+  const int targets = kFrames - 1;
+  const std::vector<float> weights = floats_of(model, sampler.output);
+  ASSERT_EQ(weights.size(), static_cast<size_t>(kFrames * targets));
+  for (int k = 0; k < kFrames; ++k) {
+    for (int j = 0; j < targets; ++j) {
+      EXPECT_EQ(weights[k * targets + j], j == k - 1 ? 1.0f : 0.0f) << "frame " << k;
+    }
+  }
+  // Animation data is not bound to the GPU; vertex and index data are.
+  EXPECT_EQ(model.bufferViews.at(model.accessors[sampler.input].bufferView).target, 0);
+  EXPECT_EQ(model.bufferViews.at(model.accessors[sampler.output].bufferView).target, 0);
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  EXPECT_EQ(model.bufferViews.at(model.accessors[primitive.indices].bufferView).target,
+            TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  EXPECT_EQ(
+      model.bufferViews.at(model.accessors[primitive.attributes.at("POSITION")].bufferView).target,
+      TINYGLTF_TARGET_ARRAY_BUFFER);
+}
+
+TEST(GltfWriter, BufferViewsAreAlignedToFourBytes) {
+  ScratchDir dir;
+  MeshFile source = box_file();
+  source.file_triangles.pop_back();  // 11 triangles: 33 shorts, an odd length
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+  for (const tinygltf::BufferView& view : model.bufferViews) EXPECT_EQ(view.byteOffset % 4, 0u);
+  EXPECT_TRUE(passes_gltf_validator(dir / "box.glb"));
+}
+
+// ---------------------------------------------------------------------------
+// Geometry.
+
+TEST(GltfWriter, BasePlusDeltaReproducesEveryFrame) {
+  for (const std::string extension : {".glb", ".gltf"}) {
+    for (const Case& box : both_boxes()) {
+      SCOPED_TRACE(box.name + extension);
+      ScratchDir dir;
+      const Frames frames = affine_frames(box.source.mesh, kFrames);
+      write_gltf_animation(dir / ("box" + extension), box.source, frames, options_at(kFps));
+      const tinygltf::Model model = load(dir / ("box" + extension));
+      const tinygltf::Primitive& primitive = the_primitive(model);
+      const auto base = vec3s_of(model, primitive.attributes.at("POSITION"));
+      for (int k = 1; k < kFrames; ++k) {
+        const auto delta = vec3s_of(model, primitive.targets.at(k - 1).at("POSITION"));
+        ASSERT_EQ(delta.size(), base.size());
+        for (size_t v = 0; v < base.size(); ++v) {
+          const Vec3 expected = frames[k][box.source.welded_index[v]];
+          EXPECT_LT(((base[v] + delta[v]).cast<double>() - expected).norm(), 1e-6)
+              << "frame " << k << " vertex " << v;
+        }
+      }
+    }
+  }
+}
+
+TEST(GltfWriter, SplitVerticesKeepTheNormalOfTheirOwnFace) {
+  ScratchDir dir;
+  const MeshFile source = split_box_file();
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  const auto base = vec3s_of(model, primitive.attributes.at("NORMAL"));
+  const std::vector<CubeFace> faces = cube_faces();
+  ASSERT_EQ(base.size(), 4 * faces.size());
+
+  for (size_t v = 0; v < base.size(); ++v) {
+    EXPECT_EQ(base[v], faces[v / 4].outward.cast<float>()) << "vertex " << v;
+  }
+  // The three copies of a corner face three different ways.
+  for (int corner = 0; corner < 8; ++corner) {
+    std::vector<Eigen::Vector3f> copies;
+    for (size_t v = 0; v < base.size(); ++v) {
+      if (source.welded_index[v] == corner) copies.push_back(base[v]);
+    }
+    ASSERT_EQ(copies.size(), 3u);
+    EXPECT_FLOAT_EQ(copies[0].dot(copies[1]), 0.0f);
+    EXPECT_FLOAT_EQ(copies[0].dot(copies[2]), 0.0f);
+    EXPECT_FLOAT_EQ(copies[1].dot(copies[2]), 0.0f);
+  }
+  // In frame k, an affine map moves face normals by its inverse transpose.
+  for (int k = 1; k < kFrames; ++k) {
+    const Eigen::Matrix3d normal_map = frame_transform(k, kFrames).linear().inverse().transpose();
+    const auto delta = vec3s_of(model, primitive.targets.at(k - 1).at("NORMAL"));
+    for (size_t v = 0; v < base.size(); ++v) {
+      const Vec3 expected = (normal_map * faces[v / 4].outward).normalized();
+      EXPECT_LT(((base[v] + delta[v]).cast<double>() - expected).norm(), 1e-6)
+          << "frame " << k << " vertex " << v;
+    }
+  }
+}
+
+TEST(GltfWriter, WeldedVerticesGetUnitOutwardNormals) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+  const auto normals = vec3s_of(model, the_primitive(model).attributes.at("NORMAL"));
+  const Vec3 center(0.5, 0.5, 0.5);
+  for (size_t v = 0; v < normals.size(); ++v) {
+    EXPECT_NEAR(normals[v].norm(), 1.0f, 1e-6f) << "vertex " << v;
+    // Outward, and strictly inside the corner's octant.
+    const Vec3 outward = source.file_positions[v] - center;
+    for (int axis = 0; axis < 3; ++axis) EXPECT_GT(normals[v][axis] * outward[axis], 0.0);
+  }
+}
+
+TEST(GltfWriter, AVertexWithoutTrianglesGetsAUnitNormalAndNoNaN) {
+  ScratchDir dir;
+  MeshFile source = box_file();
+  source.mesh.positions.push_back(Vec3(2, 2, 2));  // isolated in both layouts
+  source.file_positions.push_back(Vec3(2, 2, 2));
+  source.welded_index.push_back(8);
+  write_gltf_animation(dir / "box.glb", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  EXPECT_EQ(vec3s_of(model, primitive.attributes.at("NORMAL"))[8], Eigen::Vector3f(0, 0, 1));
+  for (const auto& target : primitive.targets) {
+    EXPECT_EQ(vec3s_of(model, target.at("NORMAL"))[8], Eigen::Vector3f(0, 0, 0));
+  }
+  EXPECT_TRUE(passes_gltf_validator(dir / "box.glb"));
+}
+
+// ---------------------------------------------------------------------------
+// Files.
+
+TEST(GltfWriter, WrittenFilesPassTheGltfValidator) {
+  for (const std::string extension : {".glb", ".gltf"}) {
+    for (const Case& box : both_boxes()) {
+      SCOPED_TRACE(box.name + extension);
+      ScratchDir dir;
+      write_gltf_animation(dir / ("box" + extension), box.source,
+                           affine_frames(box.source.mesh, kFrames), options_at(kFps));
+      EXPECT_TRUE(passes_gltf_validator(dir / ("box" + extension)));
+    }
+  }
+}
+
+TEST(GltfWriter, GltfIsOneFileWithAnEmbeddedBuffer) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  write_gltf_animation(dir / "box.gltf", source, affine_frames(source.mesh, kFrames),
+                       options_at(kFps));
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"box.gltf"});
+  const std::string json = read_all(dir / "box.gltf");
+  EXPECT_NE(json.find("\"uri\": \"data:application/octet-stream;base64,"), std::string::npos);
+  EXPECT_EQ(load(dir / "box.gltf").buffers.size(), 1u);
+}
+
+TEST(GltfWriter, WritingTwiceGivesIdenticalBytes) {
+  for (const std::string extension : {".glb", ".gltf"}) {
+    SCOPED_TRACE(extension);
+    ScratchDir dir;
+    const MeshFile source = split_box_file();
+    const Frames frames = affine_frames(source.mesh, kFrames);
+    write_gltf_animation(dir / ("first" + extension), source, frames, options_at(kFps));
+    write_gltf_animation(dir / ("second" + extension), source, frames, options_at(kFps));
+    const std::string first = read_all(dir / ("first" + extension));
+    EXPECT_FALSE(first.empty());
+    EXPECT_TRUE(first == read_all(dir / ("second" + extension)));
+  }
+}
+
+TEST(GltfWriter, UsesUnsignedIntIndicesWhenUnsignedShortDoesNotFit) {
+  // A 257 x 256 grid: 65792 vertices, beyond UNSIGNED_SHORT (65535 is reserved).
+  const int columns = 257, rows = 256;
+  MeshFile source;
+  source.path = "grid.obj";
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < columns; ++i) source.mesh.positions.push_back(Vec3(i, j, 0));
+  }
+  for (int j = 0; j + 1 < rows; ++j) {
+    for (int i = 0; i + 1 < columns; ++i) {
+      const int a = j * columns + i, b = a + 1, c = a + columns, d = c + 1;
+      source.mesh.triangles.push_back({a, b, d});
+      source.mesh.triangles.push_back({a, d, c});
+    }
+  }
+  source.file_positions = source.mesh.positions;
+  source.file_triangles = source.mesh.triangles;
+  for (int v = 0; v < source.mesh.vertex_count(); ++v) source.welded_index.push_back(v);
+
+  ScratchDir dir;
+  Frames frames(2, source.mesh.positions);
+  for (Vec3& p : frames[1]) p.z() = 0.01 * p.x();
+  write_gltf_animation(dir / "grid.glb", source, frames, options_at(kFps));
+  const tinygltf::Model model = load(dir / "grid.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  EXPECT_EQ(model.accessors.at(primitive.indices).componentType,
+            TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  EXPECT_EQ(indices_of(model, primitive.indices).back(),
+            static_cast<std::uint32_t>(source.file_triangles.back()[2]));
+  EXPECT_TRUE(passes_gltf_validator(dir / "grid.glb"));
+}
+
+TEST(GltfWriter, Accepts256TargetsAndRefusesMore) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  write_gltf_animation(dir / "max.glb", source, affine_frames(source.mesh, 257), options_at(24.0));
+  EXPECT_EQ(the_primitive(load(dir / "max.glb")).targets.size(), 256u);
+  EXPECT_TRUE(passes_gltf_validator(dir / "max.glb"));
+
+  try {
+    write_gltf_animation(dir / "over.glb", source, affine_frames(source.mesh, 258),
+                         options_at(24.0));
+    FAIL() << "no exception";
+  } catch (const OutputError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(message.rfind(dir / "over.glb: ", 0), 0u) << message;
+    EXPECT_NE(message.find("257 morph targets"), std::string::npos) << message;
+    EXPECT_NE(message.find("at most 256"), std::string::npos) << message;
+    EXPECT_NE(message.find("--frames must be at most 257"), std::string::npos) << message;
+  }
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"max.glb"});
+}
+
+// ---------------------------------------------------------------------------
+// Refusals: each throws OutputError and writes nothing.
+
+//! Runs `write` expecting an OutputError whose message is `expected` (or
+//! contains it, when `exact` is false).
+template <typename Write>
+void expect_output_error(Write write, const std::string& expected, bool exact = true) {
+  try {
+    write();
+    ADD_FAILURE() << "no exception; expected: " << expected;
+  } catch (const OutputError& error) {
+    if (exact) {
+      EXPECT_EQ(std::string(error.what()), expected);
+    } else {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
+    }
+  }
+}
+
+TEST(GltfWriter, RefusesAnUnknownExtension) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  const Frames frames = affine_frames(source.mesh, kFrames);
+  expect_output_error([&] { write_gltf_animation(dir / "box.obj", source, frames, {}); },
+                      dir /
+                          "box.obj: unknown output format (expected a file name ending in "
+                          ".glb or .gltf)");
+  EXPECT_TRUE(dir.files().empty());
+}
+
+TEST(GltfWriter, RefusesBadFrames) {
+  ScratchDir dir;
+  const std::string path = dir / "box.glb";
+  const MeshFile source = box_file();
+  expect_output_error(
+      [&] { write_gltf_animation(path, source, affine_frames(source.mesh, 2), options_at(0)); },
+      "expected a positive, finite number of frames per second", false);
+  expect_output_error(
+      [&] { write_gltf_animation(path, source, Frames(1, source.mesh.positions), {}); },
+      path + ": 1 frame(s) to write (expected at least 2: the source and the target)");
+  Frames short_frame = affine_frames(source.mesh, 3);
+  short_frame[1].pop_back();
+  expect_output_error(
+      [&] { write_gltf_animation(path, source, short_frame, {}); },
+      path + ": frame 1 has 7 vertices (expected 8, as the welded mesh of box.obj)");
+  Frames huge = affine_frames(source.mesh, 3);
+  huge[2][5].x() = 1e300;
+  expect_output_error([&] { write_gltf_animation(path, source, huge, {}); },
+                      "frame 2 vertex 5 exceeds the float range", false);
+  EXPECT_TRUE(dir.files().empty());
+}
+
+TEST(GltfWriter, NonFiniteFrameIsRefusedAndTheExistingFileSurvives) {
+  ScratchDir dir;
+  const std::string path = dir / "box.gltf";
+  const MeshFile source = box_file();
+  Frames frames = affine_frames(source.mesh, kFrames);
+  write_gltf_animation(path, source, frames, {});
+  const std::string before = read_all(path);
+
+  frames[2][3].y() = std::numeric_limits<double>::quiet_NaN();
+  expect_output_error([&] { write_gltf_animation(path, source, frames, {}); },
+                      path + ": frame 2 vertex 3 is not finite (expected finite coordinates)");
+  frames[2][3].y() = std::numeric_limits<double>::infinity();
+  expect_output_error([&] { write_gltf_animation(path, source, frames, {}); },
+                      path + ": frame 2 vertex 3 is not finite (expected finite coordinates)");
+  EXPECT_TRUE(read_all(path) == before);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"box.gltf"});
+}
+
+TEST(GltfWriter, UnwritablePathIsAnOutputErrorAndLeavesNothing) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  const Frames frames = affine_frames(source.mesh, kFrames);
+  expect_output_error([&] { write_gltf_animation(dir / "missing/x.glb", source, frames, {}); },
+                      dir / "missing/x.glb: cannot write (No such file or directory)");
+  // Root ignores a read-only directory; a regular file as the directory stops everyone.
+  std::ofstream(dir / "plain") << "a file";
+  expect_output_error([&] { write_gltf_animation(dir / "plain/x.gltf", source, frames, {}); },
+                      dir / "plain/x.gltf: cannot write (Not a directory)");
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"plain"});
+}
+
+}  // namespace
+}  // namespace shellmorph
