@@ -42,3 +42,8 @@ if(SHELLMORPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+option(SHELLMORPH_BUILD_BENCH "Build the benchmark programs under bench/" ON)
+if(SHELLMORPH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

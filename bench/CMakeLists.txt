@@ -1,0 +1,5 @@
+# Benchmarks print figures; they are never part of the test suite.
+add_executable(bench_tube_accuracy tube_accuracy.cpp)
+target_link_libraries(bench_tube_accuracy PRIVATE shellmorph_lib)
+add_executable(bench_real_pairs real_pairs.cpp)
+target_link_libraries(bench_real_pairs PRIVATE shellmorph_lib)

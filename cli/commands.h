@@ -1,0 +1,23 @@
+// The subcommands of the shellmorph executable. Each parses its arguments
+// into a settings struct and calls the library; errors propagate as
+// shellmorph::Error to main, which maps them to exit codes.
+#pragma once
+
+#include "options.h"
+#include "shell.h"
+
+#include <string>
+#include <vector>
+
+namespace shellmorph::cli {
+
+int run_interpolate(const std::vector<std::string>& args);
+int run_energy(const std::vector<std::string>& args);
+
+//! Reads --stretch, --bend, --volume if the current argument is one of them.
+//! `volume_given` records whether the user chose nu.
+bool read_stiffness(OptionReader& reader, Stiffness& stiffness, bool& volume_given);
+
+extern const char* const kStiffnessHelp;
+
+}  // namespace shellmorph::cli

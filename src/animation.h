@@ -1,0 +1,54 @@
+// Interpolation between two keyframes (DESIGN.md §2, "Frames"): frame k of
+// N sits at t = k/(N-1); its targets are the keyframes' quantities blended
+// linearly, its pins the keyframe positions blended, and its solve starts
+// from the frames before it.
+#pragma once
+
+#include "shell.h"
+#include "solver.h"
+
+#include <functional>
+#include <vector>
+
+namespace shellmorph {
+
+struct InterpolationOptions {
+  int frames = 24;          //!< N >= 2, including both keyframes
+  Stiffness stiffness;      //!< lambda, mu, nu
+  SolverOptions solver;     //!< per-frame iteration limits and tolerances
+  //! Start frame k from frame k-1 extrapolated along the motion from frame
+  //! k-2 (true), or from frame k-1 itself (false).
+  bool extrapolate = false;
+};
+
+//! What happened in one frame.
+struct FrameReport {
+  int frame = 0;
+  double t = 0;
+  FrameResult solve;     //!< iterations, energies, convergence
+  double seconds = 0;    //!< wall time of the solve
+};
+
+struct Interpolation {
+  //! frames[k][v]: vertex v in frame k; frames.front() is the source and
+  //! frames.back() the target, bit for bit.
+  std::vector<std::vector<Vec3>> frames;
+  std::vector<FrameReport> reports;  //!< one per in-between frame
+  int open_components = 0;  //!< connected components with a boundary: no volume term
+};
+
+//! Called after each solved frame (progress, warnings).
+using FrameCallback = std::function<void(const FrameReport&)>;
+
+//! Interpolates source -> target.
+//! \pre the meshes are validated and have the same triangles
+//! \param pins  vertex numbers (of the welded mesh) that follow the keyframes
+//! \throw SolverError when a frame cannot be solved to finite positions
+Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target,
+                          const std::vector<int>& pins, const InterpolationOptions& options,
+                          const FrameCallback& on_frame = {});
+
+//! The rest shape's bounding-box diagonal: the length unit of tolerances.
+double length_scale(const TriangleMesh& mesh);
+
+}  // namespace shellmorph

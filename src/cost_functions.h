@@ -1,0 +1,70 @@
+// The residual blocks of the shell energy as Ceres cost functions with
+// analytic Jacobians. Each block reads its target from memory owned by the
+// caller, so one set of blocks serves every frame of an animation.
+#pragma once
+
+#include "mesh.h"
+
+#include <ceres/cost_function.h>
+#include <ceres/sized_cost_function.h>
+
+#include <vector>
+
+namespace shellmorph {
+
+//! r = w (|x_j - x_i| - l*). Parameters: x_i, x_j (3 each).
+class EdgeLengthCost final : public ceres::SizedCostFunction<1, 3, 3> {
+ public:
+  EdgeLengthCost(double weight, const double* target) : weight_(weight), target_(target) {}
+  static ceres::CostFunction* Create(double weight, const double* target) {
+    return new EdgeLengthCost(weight, target);
+  }
+  bool Evaluate(double const* const* x, double* residual, double** jacobians) const override;
+
+ private:
+  double weight_;
+  const double* target_;  //!< l*, owned by the caller
+};
+
+//! r = w wrap(theta(x_i, x_j, x_k, x_l) - theta*), with theta the signed
+//! dihedral angle of the wedge (geometry.h). Parameters: x_i, x_j, x_k, x_l.
+class DihedralAngleCost final : public ceres::SizedCostFunction<1, 3, 3, 3, 3> {
+ public:
+  DihedralAngleCost(double weight, const double* target) : weight_(weight), target_(target) {}
+  static ceres::CostFunction* Create(double weight, const double* target) {
+    return new DihedralAngleCost(weight, target);
+  }
+  bool Evaluate(double const* const* x, double* residual, double** jacobians) const override;
+
+ private:
+  double weight_;
+  const double* target_;  //!< theta*, owned by the caller
+};
+
+//! r = w (V(x) - V*) for one closed component. Parameters: the component's
+//! vertices (3 each) in the order of `vertices`; this block touches all of
+//! them, which is why the solver keeps it out of the sparse factorization.
+class VolumeCost final : public ceres::CostFunction {
+ public:
+  //! \param triangles the component's triangles, in mesh vertex numbers
+  //! \param vertices  sorted mesh vertex numbers of the component; parameter
+  //!                  block b is vertex vertices[b]
+  VolumeCost(const std::vector<Triangle>& triangles, const std::vector<int>& vertices,
+             double weight, const double* target);
+  static ceres::CostFunction* Create(const std::vector<Triangle>& triangles,
+                                     const std::vector<int>& vertices, double weight,
+                                     const double* target) {
+    return new VolumeCost(triangles, vertices, weight, target);
+  }
+  bool Evaluate(double const* const* x, double* residual, double** jacobians) const override;
+
+ private:
+  std::vector<std::array<int, 3>> local_triangles_;  //!< parameter block numbers
+  double weight_;
+  const double* target_;  //!< V*, owned by the caller
+};
+
+//! The sorted vertex numbers of a component's triangles.
+std::vector<int> component_vertices(const std::vector<Triangle>& triangles);
+
+}  // namespace shellmorph

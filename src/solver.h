@@ -1,0 +1,66 @@
+// The per-frame solver: Levenberg-Marquardt on the shell energy, with the
+// Ceres cost blocks evaluated straight into a fixed sparsity pattern, the
+// local blocks' J^T J factored by CHOLMOD (symbolic analysis once per
+// solver), and each closed component's dense volume row added by the
+// Sherman-Morrison-Woodbury formula, so the normal equations stay sparse
+// (DESIGN.md §2, "The dense volume row").
+#pragma once
+
+#include "shell.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace shellmorph {
+
+struct SolverOptions {
+  //! Iterations (accepted or rejected steps) per frame before giving up.
+  int max_iterations = 100;
+  //! Converged when an accepted step moves no vertex farther than this
+  //! fraction of the rest shape's bounding-box diagonal...
+  double step_tolerance = 1e-7;
+  //! ...or lowers the energy by less than this fraction of it.
+  double cost_tolerance = 1e-12;
+  //! Levenberg-Marquardt damping at the start of each frame, relative to the
+  //! diagonal of J^T J; small, because warm starts begin close.
+  double initial_damping = 1e-8;
+};
+
+//! What one frame's solve did.
+struct FrameResult {
+  int iterations = 0;      //!< steps tried
+  int factorizations = 0;  //!< numeric Cholesky factorizations
+  double initial_energy = 0;
+  double final_energy = 0;
+  bool converged = false;
+  std::string reason;  //!< why the iteration stopped, for reports
+};
+
+//! One solver per animation: the sparsity pattern and the symbolic
+//! factorization are computed once, in the constructor, and reused by every
+//! solve.
+class FrameSolver {
+ public:
+  //! \param model  the shell; must outlive the solver
+  //! \param fixed  per vertex: held where the caller puts it (pins)
+  //! \param length_scale  the rest shape's size, for the step tolerance
+  //! \throw SolverError if the options are invalid or CHOLMOD fails
+  FrameSolver(const ShellModel& model, const std::vector<bool>& fixed, double length_scale,
+              const SolverOptions& options = {});
+  ~FrameSolver();
+  FrameSolver(const FrameSolver&) = delete;
+  FrameSolver& operator=(const FrameSolver&) = delete;
+
+  //! Minimizes E for the given targets starting from `positions`, which
+  //! holds the result on return; fixed vertices are not moved. Never leaves
+  //! a non-finite position: on failure `positions` keeps its last good value
+  //! and the result says why.
+  FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shellmorph

@@ -1,0 +1,143 @@
+// Interpolation end to end in the library: keyframes reproduced exactly,
+// the bent-tube samples against their exact in-betweens, pins, rigid
+// placement when pins leave motions free.
+
+#include "animation.h"
+#include "keyframes.h"
+#include "quality.h"
+#include "test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace shellmorph {
+namespace {
+
+const std::string kSamples = SHELLMORPH_SAMPLES_DIR;
+constexpr double kTubeLength = 4.0;
+
+double rms_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double sum = 0;
+  for (size_t v = 0; v < a.size(); ++v) sum += (a[v] - b[v]).squaredNorm();
+  return std::sqrt(sum / a.size());
+}
+
+std::vector<Vec3> linear_blend(const TriangleMesh& a, const TriangleMesh& b, double t) {
+  std::vector<Vec3> x(a.positions.size());
+  for (size_t v = 0; v < x.size(); ++v) x[v] = (1 - t) * a.positions[v] + t * b.positions[v];
+  return x;
+}
+
+struct TubeCase {
+  const char* bent;   // keyframe: the tube bent by phi
+  const char* exact;  // the exact in-between at t = 1/2: bent by phi / 2
+};
+
+class BentTube : public ::testing::TestWithParam<TubeCase> {};
+
+TEST_P(BentTube, MiddleFrameIsTheHalfBentTube) {
+  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
+  const MeshFile bent = load_keyframe(kSamples + "/" + GetParam().bent, &straight);
+  const MeshFile exact = load_keyframe(kSamples + "/" + GetParam().exact, &straight);
+  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  InterpolationOptions options;
+  options.frames = 9;
+  const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
+  ASSERT_EQ(result.frames.size(), 9u);
+  for (const FrameReport& r : result.reports) EXPECT_TRUE(r.solve.converged) << r.frame;
+
+  const double error = rms_distance(result.frames[4], exact.mesh.positions) / kTubeLength;
+  const double linear =
+      rms_distance(linear_blend(straight.mesh, bent.mesh, 0.5), exact.mesh.positions) / kTubeLength;
+  RecordProperty("relative_error", std::to_string(error));
+  RecordProperty("linear_relative_error", std::to_string(linear));
+  EXPECT_LT(error, 0.01);
+  EXPECT_GT(linear, 10 * error);
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, BentTube,
+                         ::testing::Values(TubeCase{"tube_bent180.obj", "tube_bent90.obj"},
+                                           TubeCase{"tube_bent90.obj", "tube_bent45.obj"}));
+
+TEST(Animation, KeyframesAreReproducedBitForBit) {
+  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
+  const MeshFile bent = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
+  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  InterpolationOptions options;
+  options.frames = 4;
+  const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
+  ASSERT_EQ(result.frames.size(), 4u);
+  EXPECT_EQ(result.reports.size(), 2u);
+  for (size_t v = 0; v < straight.mesh.positions.size(); ++v) {
+    EXPECT_EQ(result.frames.front()[v], straight.mesh.positions[v]);
+    EXPECT_EQ(result.frames.back()[v], bent.mesh.positions[v]);
+  }
+  // Pins sit on the straight line between their keyframe positions.
+  for (int k = 1; k < 3; ++k) {
+    const double t = k / 3.0;
+    for (int v : pins)
+      EXPECT_LT((result.frames[k][v] - ((1 - t) * straight.mesh.positions[v] +
+                                        t * bent.mesh.positions[v])).norm(), 1e-15);
+  }
+}
+
+TEST(Animation, TwoFramesAreJustTheKeyframes) {
+  const TriangleMesh box = unit_box();
+  InterpolationOptions options;
+  options.frames = 2;
+  const Interpolation result = interpolate(box, box, {}, options);
+  ASSERT_EQ(result.frames.size(), 2u);
+  EXPECT_TRUE(result.reports.empty());
+}
+
+TEST(Animation, FramesMatchTheirTargetsCloselyOnThePulledBox) {
+  TriangleMesh pulled = unit_box();
+  for (Vec3& p : pulled.positions)
+    if (p.x() == 1.0) p.x() = 1.5;
+  const TriangleMesh box = unit_box();
+  InterpolationOptions options;
+  options.frames = 5;
+  const Interpolation result = interpolate(box, pulled, {0, 2, 4, 6}, options);
+  const ShellModel model(box, {&pulled}, options.stiffness);
+  for (int k = 1; k < 4; ++k) {
+    const FrameQuality q = measure_quality(model, model.targets({k / 4.0}), result.frames[k]);
+    // Pulling a face is consistent with linear targets: all but exact.
+    EXPECT_LT(q.edge_length_error, 1e-3) << k;
+    EXPECT_LT(q.volume_error, 1e-3) << k;
+    // The pulled face's vertices move along x only.
+    for (int v : {1, 3, 5, 7}) EXPECT_NEAR(result.frames[k][v].x(), 1.0 + 0.5 * k / 4.0, 1e-3);
+  }
+}
+
+TEST(Animation, WithoutPinsFramesFollowTheRigidInterpolation) {
+  // Target = source turned by 120 degrees about z and moved: every frame is
+  // the box itself, turned by t * 120 degrees about the blended centroid.
+  const TriangleMesh box = unit_box();
+  TriangleMesh turned = box;
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(2 * M_PI / 3, Vec3::UnitZ()).toRotationMatrix();
+  for (Vec3& p : turned.positions) p = r * p + Vec3(2, 1, 0);
+  for (const std::vector<int>& pins : {std::vector<int>{}, std::vector<int>{0}}) {
+    InterpolationOptions options;
+    options.frames = 7;
+    const Interpolation result = interpolate(box, turned, pins, options);
+    for (const FrameReport& report : result.reports) {
+      EXPECT_TRUE(report.solve.converged) << report.frame;
+      EXPECT_TRUE(std::isfinite(report.solve.final_energy));
+    }
+    const std::vector<Vec3>& middle = result.frames[3];
+    for (size_t i = 0; i < 8; ++i)
+      for (size_t j = i + 1; j < 8; ++j)  // still the unit box: rigid
+        EXPECT_NEAR((middle[i] - middle[j]).norm(), (box.positions[i] - box.positions[j]).norm(),
+                    1e-6);
+    if (pins.empty()) {
+      const Eigen::Matrix3d half = Eigen::AngleAxisd(M_PI / 3, Vec3::UnitZ()).toRotationMatrix();
+      const Vec3 center = Vec3(0.5, 0.5, 0.5) + 0.5 * (r * Vec3(0.5, 0.5, 0.5) + Vec3(2, 1, 0) - Vec3(0.5, 0.5, 0.5));
+      for (size_t v = 0; v < 8; ++v)
+        EXPECT_LT((middle[v] - (half * (box.positions[v] - Vec3(0.5, 0.5, 0.5)) + center)).norm(), 1e-6);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace shellmorph

@@ -1,0 +1,131 @@
+// Every analytic Jacobian against Ceres's numeric one, at fixed seeds, on
+// random elements including nearly flat and nearly folded wedges.
+
+#include "cost_functions.h"
+#include "geometry.h"
+#include "test_meshes.h"
+
+#include <ceres/gradient_checker.h>
+#include <ceres/manifold.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+namespace shellmorph {
+namespace {
+
+//! Checks the cost function's Jacobians at the given parameter blocks.
+::testing::AssertionResult jacobians_match(const ceres::CostFunction& cost,
+                                           std::vector<Vec3> points, double tolerance) {
+  std::vector<const double*> parameters;
+  for (const Vec3& p : points) parameters.push_back(p.data());
+  ceres::NumericDiffOptions numeric;
+  numeric.relative_step_size = 1e-7;
+  numeric.ridders_relative_initial_step_size = 1e-3;
+  ceres::GradientChecker checker(&cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr),
+                                 numeric);
+  ceres::GradientChecker::ProbeResults results;
+  if (checker.Probe(parameters.data(), tolerance, &results))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << results.error_log;
+}
+
+//! A wedge with edge (i, j) on the x axis and its two wings at the given
+//! angles about it, perturbed randomly; `fold` is the dihedral angle.
+std::vector<Vec3> random_wedge(std::mt19937& rng, double fold) {
+  std::uniform_real_distribution<double> jitter(-0.05, 0.05);
+  std::uniform_real_distribution<double> along(0.2, 0.8);
+  const Vec3 xi(0, 0, 0), xj(1, 0, 0);
+  // Wing k lies in the plane y > 0 (z = 0); wing l is wing k's mirror image
+  // rotated by the fold about the edge.
+  const Vec3 xk(along(rng), 1.0, 0.0);
+  const double a = M_PI - fold;  // angle between the wings
+  const Vec3 xl(along(rng), std::cos(a), -std::sin(a));
+  std::vector<Vec3> points = {xi, xj, xk, xl};
+  for (Vec3& p : points) p += Vec3(jitter(rng), jitter(rng), jitter(rng));
+  return points;
+}
+
+TEST(CostFunctions, EdgeLengthJacobianMatchesNumeric) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> coordinate(-2, 2);
+  double target = 0.7;
+  const EdgeLengthCost cost(1.3, &target);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vec3 a(coordinate(rng), coordinate(rng), coordinate(rng));
+    const Vec3 b(coordinate(rng), coordinate(rng), coordinate(rng));
+    EXPECT_TRUE(jacobians_match(cost, {a, b}, 1e-6)) << "trial " << trial;
+  }
+}
+
+TEST(CostFunctions, DihedralJacobianMatchesNumericAtEveryFold) {
+  std::mt19937 rng(7);
+  double target = 0.3;
+  const DihedralAngleCost cost(0.8, &target);
+  // Flat, gentle, sharp, and within a hair of folding onto itself (+-pi).
+  for (double fold : {0.0, 1e-6, 0.5, -0.5, 2.0, -2.5, M_PI - 1e-3, -(M_PI - 1e-3), M_PI - 1e-5}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const std::vector<Vec3> wedge = random_wedge(rng, fold);
+      EXPECT_TRUE(jacobians_match(cost, wedge, 1e-5)) << "fold " << fold << " trial " << trial;
+    }
+  }
+}
+
+TEST(CostFunctions, DihedralResidualIsWrappedNearPi) {
+  // theta = pi - 0.01 against a target of -(pi - 0.01): 0.02 apart, not 2pi - 0.02.
+  std::mt19937 rng(3);
+  std::vector<Vec3> wedge = random_wedge(rng, M_PI - 0.01);
+  const double angle = dihedral_angle(wedge[0], wedge[1], wedge[2], wedge[3]);
+  double target = -angle;
+  const DihedralAngleCost cost(1.0, &target);
+  std::vector<const double*> parameters;
+  for (const Vec3& p : wedge) parameters.push_back(p.data());
+  double residual = 0;
+  ASSERT_TRUE(cost.Evaluate(parameters.data(), &residual, nullptr));
+  EXPECT_NEAR(std::abs(residual), 2 * (M_PI - std::abs(angle)), 1e-12);
+}
+
+TEST(CostFunctions, DihedralAngleSignAndRange) {
+  // The box's edges are convex: positive, pi/2 each; a flat pair is 0.
+  const TriangleMesh box = unit_box();
+  const Vec3 i(0, 0, 0), j(1, 0, 0), flat_k(0.5, 1, 0), flat_l(0.5, -1, 0);
+  EXPECT_NEAR(dihedral_angle(i, j, flat_k, flat_l), 0.0, 1e-15);
+  // A ridge along x: wings going down on both sides (normals pointing up/out).
+  const Vec3 ridge_k(0.5, 1, -1), ridge_l(0.5, -1, -1);
+  EXPECT_GT(dihedral_angle(i, j, ridge_k, ridge_l), 0.0);
+  EXPECT_NEAR(dihedral_angle(i, j, ridge_k, ridge_l), M_PI / 2, 1e-12);
+  EXPECT_LT(dihedral_angle(i, j, Vec3(0.5, 1, 1), Vec3(0.5, -1, 1)), 0.0);
+  EXPECT_NEAR(wrap_angle(3 * M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrap_angle(-3.5), 2 * M_PI - 3.5, 1e-12);
+}
+
+TEST(CostFunctions, VolumeJacobianMatchesNumeric) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  const TriangleMesh box = unit_box();
+  const std::vector<int> vertices = component_vertices(box.triangles);
+  double target = 0.9;
+  const VolumeCost cost(box.triangles, vertices, 2.0, &target);
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<Vec3> points = box.positions;
+    for (Vec3& p : points) p += Vec3(jitter(rng), jitter(rng), jitter(rng));
+    EXPECT_TRUE(jacobians_match(cost, points, 1e-6)) << "trial " << trial;
+  }
+}
+
+TEST(CostFunctions, VolumeOfTheUnitBoxIsOne) {
+  const TriangleMesh box = unit_box();
+  const std::vector<int> vertices = component_vertices(box.triangles);
+  double target = 0.0;
+  const VolumeCost cost(box.triangles, vertices, 1.0, &target);
+  std::vector<const double*> parameters;
+  for (const Vec3& p : box.positions) parameters.push_back(p.data());
+  double residual = 0;
+  ASSERT_TRUE(cost.Evaluate(parameters.data(), &residual, nullptr));
+  EXPECT_NEAR(residual, 1.0, 1e-14);
+}
+
+}  // namespace
+}  // namespace shellmorph
