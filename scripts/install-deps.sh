@@ -12,7 +12,7 @@ packages=(
   libeigen3-dev libceres-dev libsuitesparse-dev libopenblas-dev
   libcgal-dev libtinygltf-dev libopenmesh-dev
   libgtest-dev libgmock-dev
-  python3 nodejs npm
+  python3 nodejs npm clang-format
 )
 
 missing=()

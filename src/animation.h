@@ -18,7 +18,7 @@ struct InterpolationOptions {
   SolverOptions solver;     //!< per-frame iteration limits and tolerances
   //! Start frame k from frame k-1 extrapolated along the motion from frame
   //! k-2 (true), or from frame k-1 itself (false).
-  bool extrapolate = false;
+  bool extrapolate = true;
 };
 
 //! What happened in one frame.

@@ -20,3 +20,5 @@ foreach(script ${SHELLMORPH_CLI_TESTS})
   add_test(NAME cli.${name}
            COMMAND bash ${script} $<TARGET_FILE:shellmorph> ${PROJECT_SOURCE_DIR})
 endforeach()
+
+add_test(NAME samples.current COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_samples.sh ${PROJECT_SOURCE_DIR})
