@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
       x[v] = (1 - t) * source.mesh.positions[v] + t * target.mesh.positions[v];
     linear.push_back(std::move(x));
   }
-  std::printf("%d vertices, %zu pins, %d frames\n", source.mesh.vertex_count(), pins.size(), frames);
-  std::printf("%-8s %-8s %-8s %10s %10s %10s %7s %8s\n", "lambda", "mu", "nu", "edge_%",
-              "dihedral", "volume_%", "iters", "s/frame");
+  std::printf("%d vertices, %zu pins, %d frames\n", source.mesh.vertex_count(), pins.size(),
+              frames);
+  std::printf("%-8s %-8s %-8s %10s %10s %10s %7s %8s\n", "lambda", "mu", "nu", "edge_%", "dihedral",
+              "volume_%", "iters", "s/frame");
   const Stiffness defaults;
   {
     const ShellModel model(source.mesh, {&target.mesh}, defaults);

@@ -56,7 +56,8 @@ struct InterpolateSettings {
 
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -91,7 +92,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
   }
   if (positionals.size() != 2)
     throw UsageError("interpolate takes SOURCE and TARGET (got " +
-                     std::to_string(positionals.size()) + " files; see 'shellmorph interpolate --help')");
+                     std::to_string(positionals.size()) +
+                     " files; see 'shellmorph interpolate --help')");
   s.source = positionals[0];
   s.target = positionals[1];
   if (s.output.empty()) throw UsageError("interpolate: missing -o OUT.glb or -o OUT.gltf");
@@ -126,10 +128,10 @@ void report_frame(const FrameReport& report, int frames, bool verbose, bool prog
                  report.solve.final_energy);
   }
   if (verbose) {
-    std::fprintf(stderr, "frame %d/%d t=%.4f iterations=%d factorizations=%d energy=%.6g -> %.6g %.3fs\n",
-                 report.frame, frames - 1, report.t, report.solve.iterations,
-                 report.solve.factorizations, report.solve.initial_energy,
-                 report.solve.final_energy, report.seconds);
+    std::fprintf(
+        stderr, "frame %d/%d t=%.4f iterations=%d factorizations=%d energy=%.6g -> %.6g %.3fs\n",
+        report.frame, frames - 1, report.t, report.solve.iterations, report.solve.factorizations,
+        report.solve.initial_energy, report.solve.final_energy, report.seconds);
   } else if (progress) {
     std::fprintf(stderr, "\rframe %d of %d", report.frame + 1, frames);
   }

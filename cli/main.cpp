@@ -43,7 +43,8 @@ int dispatch(const std::vector<std::string>& args) {
   }
   if (command == "interpolate") return cli::run_interpolate(rest);
   if (command == "energy") return cli::run_energy(rest);
-  throw UsageError("unknown command '" + command + "' (expected interpolate or energy; see "
+  throw UsageError("unknown command '" + command +
+                   "' (expected interpolate or energy; see "
                    "'shellmorph --help')");
 }
 

@@ -19,8 +19,7 @@ bool OptionReader::value(const std::string& name, std::string& out, const std::s
   for (const std::string& spelling : {name, alias}) {
     if (spelling.empty()) continue;
     if (a == spelling) {
-      if (next_ + 1 >= args_.size())
-        throw UsageError(spelling + ": missing value");
+      if (next_ + 1 >= args_.size()) throw UsageError(spelling + ": missing value");
       out = args_[next_ + 1];
       next_ += 2;
       return true;

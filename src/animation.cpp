@@ -52,8 +52,8 @@ std::vector<Vec3> warm_start(const std::vector<std::vector<Vec3>>& frames, bool 
 std::string describe(const FrameReport& report) {
   std::ostringstream out;
   out << "frame " << report.frame << " (t = " << report.t << "): " << report.solve.reason
-      << " after " << report.solve.iterations << " iterations (energy "
-      << report.solve.final_energy << ")";
+      << " after " << report.solve.iterations << " iterations (energy " << report.solve.final_energy
+      << ")";
   return out.str();
 }
 

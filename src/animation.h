@@ -13,9 +13,9 @@
 namespace shellmorph {
 
 struct InterpolationOptions {
-  int frames = 24;          //!< N >= 2, including both keyframes
-  Stiffness stiffness;      //!< lambda, mu, nu
-  SolverOptions solver;     //!< per-frame iteration limits and tolerances
+  int frames = 24;       //!< N >= 2, including both keyframes
+  Stiffness stiffness;   //!< lambda, mu, nu
+  SolverOptions solver;  //!< per-frame iteration limits and tolerances
   //! Start frame k from frame k-1 extrapolated along the motion from frame
   //! k-2 (true), or from frame k-1 itself (false).
   bool extrapolate = true;
@@ -25,8 +25,8 @@ struct InterpolationOptions {
 struct FrameReport {
   int frame = 0;
   double t = 0;
-  FrameResult solve;     //!< iterations, energies, convergence
-  double seconds = 0;    //!< wall time of the solve
+  FrameResult solve;   //!< iterations, energies, convergence
+  double seconds = 0;  //!< wall time of the solve
 };
 
 struct Interpolation {
@@ -34,7 +34,7 @@ struct Interpolation {
   //! frames.back() the target, bit for bit.
   std::vector<std::vector<Vec3>> frames;
   std::vector<FrameReport> reports;  //!< one per in-between frame
-  int open_components = 0;  //!< connected components with a boundary: no volume term
+  int open_components = 0;           //!< connected components with a boundary: no volume term
 };
 
 //! Called after each solved frame (progress, warnings).

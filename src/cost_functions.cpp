@@ -65,7 +65,8 @@ VolumeCost::VolumeCost(const std::vector<Triangle>& triangles, const std::vector
     return static_cast<int>(std::lower_bound(vertices.begin(), vertices.end(), v) -
                             vertices.begin());
   };
-  for (const Triangle& t : triangles) local_triangles_.push_back({local(t[0]), local(t[1]), local(t[2])});
+  for (const Triangle& t : triangles)
+    local_triangles_.push_back({local(t[0]), local(t[1]), local(t[2])});
 }
 
 bool VolumeCost::Evaluate(double const* const* x, double* residual, double** jacobians) const {

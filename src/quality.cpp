@@ -24,9 +24,9 @@ FrameQuality measure_quality(const ShellModel& model, const ShellQuantities& tar
   }
   quality.dihedral_error = q.angles.empty() ? 0 : std::sqrt(sum / q.angles.size());
   for (size_t c = 0; c < q.volumes.size(); ++c)
-    quality.volume_error = std::max(quality.volume_error,
-                                    std::abs(q.volumes[c] - targets.volumes[c]) /
-                                        std::abs(targets.volumes[c]));
+    quality.volume_error =
+        std::max(quality.volume_error,
+                 std::abs(q.volumes[c] - targets.volumes[c]) / std::abs(targets.volumes[c]));
   return quality;
 }
 

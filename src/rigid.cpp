@@ -1,7 +1,7 @@
 #include "rigid.h"
 
-#include <Eigen/SVD>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include <cmath>
 
@@ -59,7 +59,8 @@ RigidPlacement::RigidPlacement(const std::vector<Vec3>& source, const std::vecto
     free_motion_ = FreeMotion::rigid;
   } else {
     const double size = bounding_diagonal(source, used);
-    const Eigen::Vector3d spread = pin_scatter(source, pins).eigenvalues().cwiseSqrt();  // ascending
+    const Eigen::Vector3d spread =
+        pin_scatter(source, pins).eigenvalues().cwiseSqrt();  // ascending
     const double tolerance = 1e-6 * size;
     if (spread[2] <= tolerance)
       free_motion_ = FreeMotion::point_rotation;
@@ -70,8 +71,8 @@ RigidPlacement::RigidPlacement(const std::vector<Vec3>& source, const std::vecto
   }
   source_center_ = masked_centroid(source, used);
   target_center_ = masked_centroid(target, used);
-  rotation_ = Eigen::Quaterniond(
-      best_fit_rotation(source, source_center_, target, target_center_, used));
+  rotation_ =
+      Eigen::Quaterniond(best_fit_rotation(source, source_center_, target, target_center_, used));
 }
 
 std::vector<Vec3> RigidPlacement::rigid_interpolation(double t) const {

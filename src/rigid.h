@@ -21,10 +21,10 @@ Eigen::Matrix3d best_fit_rotation(const std::vector<Vec3>& a, const Vec3& a_cent
 
 //! What the pins leave free.
 enum class FreeMotion {
-  none,           //!< three or more non-collinear pins
-  axis_rotation,  //!< collinear pins: rotation about their line
-  point_rotation, //!< pins at one point: rotation about it
-  rigid           //!< no pins: rotation and translation
+  none,            //!< three or more non-collinear pins
+  axis_rotation,   //!< collinear pins: rotation about their line
+  point_rotation,  //!< pins at one point: rotation about it
+  rigid            //!< no pins: rotation and translation
 };
 
 class RigidPlacement {

@@ -67,7 +67,9 @@ ShellTopology build_topology(const TriangleMesh& mesh) {
   }
   // Sorting by the undirected edge puts the two halves of an interior edge
   // next to each other; the order is deterministic.
-  auto key = [](const HalfEdge& h) { return std::make_pair(std::min(h.from, h.to), std::max(h.from, h.to)); };
+  auto key = [](const HalfEdge& h) {
+    return std::make_pair(std::min(h.from, h.to), std::max(h.from, h.to));
+  };
   std::sort(halfedges.begin(), halfedges.end(), [&](const HalfEdge& a, const HalfEdge& b) {
     return std::make_tuple(key(a), a.from) < std::make_tuple(key(b), b.from);
   });

@@ -48,9 +48,9 @@ ShellQuantities measure_shell(const ShellTopology& topology, const std::vector<V
 //! Stiffness of the three terms. Only their ratios shape the result; the
 //! defaults were chosen by measurement on bent tubes (see the README).
 struct Stiffness {
-  double stretch = 1.0;   //!< lambda: weight of relative edge-length errors
-  double bend = 0.001;    //!< mu: weight of dihedral-angle errors
-  double volume = 1000.0; //!< nu: weight of relative volume errors
+  double stretch = 1.0;    //!< lambda: weight of relative edge-length errors
+  double bend = 0.001;     //!< mu: weight of dihedral-angle errors
+  double volume = 1000.0;  //!< nu: weight of relative volume errors
 };
 
 //! Per-element residual weights w (the energy is 1/2 sum (w * error)^2).

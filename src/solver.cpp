@@ -3,8 +3,8 @@
 #include "cost_functions.h"
 #include "errors.h"
 
-#include <Eigen/Cholesky>
 #include <cholmod.h>
+#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -24,9 +24,9 @@ struct SlotPair {
 //! An edge or wedge block with its place in the sparsity pattern.
 struct LocalBlock {
   std::unique_ptr<ceres::CostFunction> cost;
-  int size = 0;                    //!< vertices: 2 (edge) or 4 (wedge)
-  std::array<int, 4> vertices{};   //!< mesh vertex numbers
-  std::array<int, 4> unknown{};    //!< block column of each vertex, -1 when fixed
+  int size = 0;                   //!< vertices: 2 (edge) or 4 (wedge)
+  std::array<int, 4> vertices{};  //!< mesh vertex numbers
+  std::array<int, 4> unknown{};   //!< block column of each vertex, -1 when fixed
   std::array<SlotPair, 10> pairs{};
   int pair_count = 0;
 };
@@ -65,10 +65,10 @@ struct FrameSolver::Impl {
   cholmod_common common;
   cholmod_sparse* hessian = nullptr;  //!< upper triangle of the local J^T J
   cholmod_factor* factor = nullptr;
-  std::vector<int> diagonal;          //!< index of each diagonal entry in hessian->x
+  std::vector<int> diagonal;  //!< index of each diagonal entry in hessian->x
   std::vector<double> undamped_diagonal;
-  Eigen::VectorXd gradient;           //!< J^T r
-  Eigen::MatrixXd volume_rows;        //!< one column of J^T per volume block
+  Eigen::VectorXd gradient;     //!< J^T r
+  Eigen::MatrixXd volume_rows;  //!< one column of J^T per volume block
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -76,8 +76,9 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
     : model(m), options(o), length_scale(scale), targets(m.rest()) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
       !(options.cost_tolerance >= 0) || !(options.initial_damping > 0) || !(scale > 0))
-    throw SolverError("invalid solver options (expected positive iteration limit, tolerances, "
-                      "damping and length scale)");
+    throw SolverError(
+        "invalid solver options (expected positive iteration limit, tolerances, "
+        "damping and length scale)");
   const ShellTopology& topology = model.topology();
   unknown_of.assign(topology.vertex_count, -1);
   int free_vertices = 0;
@@ -104,8 +105,8 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
   for (size_t c = 0; c < topology.closed_components.size(); ++c) {
     VolumeBlock block;
     block.vertices = component_vertices(topology.closed_components[c]);
-    block.cost.reset(VolumeCost::Create(topology.closed_components[c], block.vertices,
-                                        w.volume[c], &targets.volumes[c]));
+    block.cost.reset(VolumeCost::Create(topology.closed_components[c], block.vertices, w.volume[c],
+                                        &targets.volumes[c]));
     block.jacobian.resize(3 * block.vertices.size());
     volumes.push_back(std::move(block));
   }
@@ -171,7 +172,8 @@ void FrameSolver::Impl::build_pattern() {
         const int a = block.unknown[p], b = block.unknown[q];
         if (a < 0 || b < 0 || a > b || (a == b && p > q)) continue;
         const auto& rows = rows_of[b];
-        const int rank = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), a) - rows.begin());
+        const int rank =
+            static_cast<int>(std::lower_bound(rows.begin(), rows.end(), a) - rows.begin());
         block.pairs[block.pair_count++] = {p, q, rank};
       }
     }
@@ -204,7 +206,8 @@ void FrameSolver::Impl::add_to_hessian(const LocalBlock& block, const double* ja
 // evaluated (a collapsed triangle).
 double FrameSolver::Impl::evaluate(const std::vector<Vec3>& x, bool linearize) {
   if (linearize) {
-    if (hessian) std::fill_n(static_cast<double*>(hessian->x), static_cast<int*>(hessian->p)[unknowns], 0.0);
+    if (hessian)
+      std::fill_n(static_cast<double*>(hessian->x), static_cast<int*>(hessian->p)[unknowns], 0.0);
     gradient.setZero();
     volume_rows.setZero();
   }
@@ -283,7 +286,8 @@ Eigen::VectorXd FrameSolver::Impl::solve_step() {
   Eigen::VectorXd step = yz.col(0);
   if (k > 0) {
     const auto z = yz.rightCols(k);
-    const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(k, k) + volume_rows.transpose() * z;
+    const Eigen::MatrixXd capacitance =
+        Eigen::MatrixXd::Identity(k, k) + volume_rows.transpose() * z;
     step -= z * capacitance.ldlt().solve(volume_rows.transpose() * step);
   }
   cholmod_free_dense(&solution, &common);

@@ -77,8 +77,10 @@ TEST(Animation, KeyframesAreReproducedBitForBit) {
   for (int k = 1; k < 3; ++k) {
     const double t = k / 3.0;
     for (int v : pins)
-      EXPECT_LT((result.frames[k][v] - ((1 - t) * straight.mesh.positions[v] +
-                                        t * bent.mesh.positions[v])).norm(), 1e-15);
+      EXPECT_LT((result.frames[k][v] -
+                 ((1 - t) * straight.mesh.positions[v] + t * bent.mesh.positions[v]))
+                    .norm(),
+                1e-15);
   }
 }
 
@@ -132,9 +134,11 @@ TEST(Animation, WithoutPinsFramesFollowTheRigidInterpolation) {
                     1e-6);
     if (pins.empty()) {
       const Eigen::Matrix3d half = Eigen::AngleAxisd(M_PI / 3, Vec3::UnitZ()).toRotationMatrix();
-      const Vec3 center = Vec3(0.5, 0.5, 0.5) + 0.5 * (r * Vec3(0.5, 0.5, 0.5) + Vec3(2, 1, 0) - Vec3(0.5, 0.5, 0.5));
+      const Vec3 center = Vec3(0.5, 0.5, 0.5) +
+                          0.5 * (r * Vec3(0.5, 0.5, 0.5) + Vec3(2, 1, 0) - Vec3(0.5, 0.5, 0.5));
       for (size_t v = 0; v < 8; ++v)
-        EXPECT_LT((middle[v] - (half * (box.positions[v] - Vec3(0.5, 0.5, 0.5)) + center)).norm(), 1e-6);
+        EXPECT_LT((middle[v] - (half * (box.positions[v] - Vec3(0.5, 0.5, 0.5)) + center)).norm(),
+                  1e-6);
     }
   }
 }

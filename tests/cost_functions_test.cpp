@@ -26,8 +26,7 @@ namespace {
   ceres::GradientChecker checker(&cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr),
                                  numeric);
   ceres::GradientChecker::ProbeResults results;
-  if (checker.Probe(parameters.data(), tolerance, &results))
-    return ::testing::AssertionSuccess();
+  if (checker.Probe(parameters.data(), tolerance, &results)) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << results.error_log;
 }
 

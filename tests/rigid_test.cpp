@@ -8,7 +8,8 @@
 namespace shellmorph {
 namespace {
 
-const Eigen::Matrix3d kTurn = Eigen::AngleAxisd(2.0, Vec3(0.3, 1, -0.2).normalized()).toRotationMatrix();
+const Eigen::Matrix3d kTurn =
+    Eigen::AngleAxisd(2.0, Vec3(0.3, 1, -0.2).normalized()).toRotationMatrix();
 
 std::vector<Vec3> moved(const std::vector<Vec3>& x, const Eigen::Matrix3d& r, const Vec3& shift) {
   std::vector<Vec3> y;
@@ -21,7 +22,8 @@ TEST(Rigid, BestFitRotationRecoversARotation) {
   const std::vector<bool> all(box.positions.size(), true);
   const std::vector<Vec3> turned = moved(box.positions, kTurn, Vec3(1, 2, 3));
   const Vec3 c(0.5, 0.5, 0.5);
-  const Eigen::Matrix3d r = best_fit_rotation(box.positions, c, turned, kTurn * c + Vec3(1, 2, 3), all);
+  const Eigen::Matrix3d r =
+      best_fit_rotation(box.positions, c, turned, kTurn * c + Vec3(1, 2, 3), all);
   EXPECT_LT((r - kTurn).norm(), 1e-12);
 }
 
@@ -65,7 +67,8 @@ TEST(Rigid, PlacementAboutAnAxisKeepsThePinsInPlace) {
   EXPECT_LT((frame[0] - box.positions[0]).norm(), 1e-12);
   EXPECT_LT((frame[1] - box.positions[1]).norm(), 1e-12);
   const Eigen::Matrix3d half = Eigen::AngleAxisd(0.5, Vec3::UnitX()).toRotationMatrix();
-  for (size_t v = 0; v < frame.size(); ++v) EXPECT_LT((frame[v] - half * box.positions[v]).norm(), 1e-9);
+  for (size_t v = 0; v < frame.size(); ++v)
+    EXPECT_LT((frame[v] - half * box.positions[v]).norm(), 1e-9);
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ TriangleMesh jittered(const TriangleMesh& mesh, double amount, unsigned seed) {
   return out;
 }
 
-TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& linear, const Vec3& shift) {
+TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Matrix3d& linear,
+                         const Vec3& shift) {
   TriangleMesh out = mesh;
   for (Vec3& p : out.positions) p = linear * p + shift;
   return out;
@@ -126,8 +127,8 @@ TEST(Shell, EnergyIsInvariantUnderScalingAllThreeMeshes) {
   const TriangleMesh source = transformed(pair.source, scale, Vec3::Zero());
   const TriangleMesh target = transformed(pair.target, scale, Vec3::Zero());
   const ShellModel scaled(source, {&target}, stiffness);
-  const EnergyTerms after = shell_energy(scaled, scaled.targets({0.6}),
-                                         transformed(mesh, scale, Vec3::Zero()).positions);
+  const EnergyTerms after =
+      shell_energy(scaled, scaled.targets({0.6}), transformed(mesh, scale, Vec3::Zero()).positions);
   EXPECT_NEAR(after.stretch, before.stretch, 1e-10 * before.stretch);
   EXPECT_NEAR(after.bend, before.bend, 1e-10 * before.bend);
   EXPECT_NEAR(after.volume, before.volume, 1e-10 * before.volume);
