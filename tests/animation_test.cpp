@@ -58,7 +58,11 @@ TEST_P(BentTube, MiddleFrameIsTheHalfBentTube) {
 
 INSTANTIATE_TEST_SUITE_P(Samples, BentTube,
                          ::testing::Values(TubeCase{"tube_bent180.obj", "tube_bent90.obj"},
-                                           TubeCase{"tube_bent90.obj", "tube_bent45.obj"}));
+                                           TubeCase{"tube_bent90.obj", "tube_bent45.obj"}),
+                         [](const ::testing::TestParamInfo<TubeCase>& info) {
+                           std::string name = info.param.bent;  // "tube_bent180.obj"
+                           return name.substr(5, name.size() - 9);  // "bent180"
+                         });
 
 TEST(Animation, KeyframesAreReproducedBitForBit) {
   const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
