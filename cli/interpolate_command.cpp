@@ -5,6 +5,7 @@
 #include "errors.h"
 #include "gltf_writer.h"
 #include "keyframes.h"
+#include "mesh_check.h"
 
 #include <unistd.h>
 
@@ -150,6 +151,9 @@ int run_interpolate(const std::vector<std::string>& args) {
   const MeshFile source = load_keyframe(s.source);
   const MeshFile target = load_keyframe(s.target, &source);
   const std::vector<int> pins = load_pins(s.pin_files, source);
+  const bool volume_requested = s.volume_given && s.interpolation.stiffness.volume > 0;
+  for (const std::string& note : keyframe_notes(source, target, volume_requested))
+    std::fprintf(stderr, "%s\n", note.c_str());
 
   const bool progress = isatty(STDERR_FILENO) && !s.verbose;
   const int frames = s.interpolation.frames;
@@ -157,11 +161,11 @@ int run_interpolate(const std::vector<std::string>& args) {
       interpolate(source.mesh, target.mesh, pins, s.interpolation,
                   [&](const FrameReport& r) { report_frame(r, frames, s.verbose, progress); });
   if (progress) std::fprintf(stderr, "\r\033[K");
-  if (animation.open_components > 0 && s.volume_given && s.interpolation.stiffness.volume > 0)
-    std::fprintf(stderr,
-                 "warning: %s: %d connected component(s) have a boundary; --volume applies to "
-                 "closed components only\n",
-                 s.source.c_str(), animation.open_components);
+  const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
+  if (!crossing.empty())
+    std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
+                 crossing.size() == 1 ? "frame" : "frames", format_frame_list(crossing).c_str(),
+                 crossing.size() == 1 ? "self-intersects" : "self-intersect");
 
   GltfAnimationOptions output;
   output.fps = s.fps;
