@@ -11,11 +11,15 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "atomic_file.h"
 #include "errors.h"
+#include "output_layout.h"
+#include "source_asset.h"
 
 namespace shellmorph {
 namespace {
@@ -63,6 +67,52 @@ bool is_finite(const Vec3& p) {
 // ---------------------------------------------------------------------------
 // Checks: everything is checked before the output file is touched.
 
+//! The source's extra data, checked against its vertex layouts.
+void check_asset(const std::string& prefix, const MeshFile& source) {
+  if (!source.asset) return;
+  const SourceAsset& asset = *source.asset;
+  const size_t file_count = source.file_positions.size();
+  if (!asset.file_vertex.empty()) {
+    for (size_t v = 0; v < asset.file_vertex.size(); ++v) {
+      if (asset.file_vertex[v] < 0 || static_cast<size_t>(asset.file_vertex[v]) >= file_count) {
+        throw OutputError(prefix + " output vertex " + std::to_string(v) + " maps to file vertex " +
+                          std::to_string(asset.file_vertex[v]) + " (expected 0.." +
+                          std::to_string(file_count - 1) + ")");
+      }
+    }
+    if (asset.triangles.size() != source.file_triangles.size()) {
+      throw OutputError(prefix + " has " + std::to_string(asset.triangles.size()) +
+                        " output triangles (expected " +
+                        std::to_string(source.file_triangles.size()) + ", one per file triangle)");
+    }
+    for (size_t t = 0; t < asset.triangles.size(); ++t) {
+      for (const int corner : asset.triangles[t]) {
+        if (corner < 0 || static_cast<size_t>(corner) >= asset.file_vertex.size()) {
+          throw OutputError(prefix + " output triangle " + std::to_string(t) + " has vertex " +
+                            std::to_string(corner) + " (expected 0.." +
+                            std::to_string(asset.file_vertex.size() - 1) + ")");
+        }
+      }
+    }
+  }
+  const size_t output_count = asset.file_vertex.empty() ? file_count : asset.file_vertex.size();
+  for (const auto& [name, attribute] : asset.attributes) {
+    if (attribute.components < 1 || attribute.components > 4 ||
+        attribute.values.size() != output_count * attribute.components) {
+      throw OutputError(prefix + " attribute " + name + " has " +
+                        std::to_string(attribute.values.size()) + " values (expected " +
+                        std::to_string(attribute.components) + " per vertex, for " +
+                        std::to_string(output_count) + " vertices)");
+    }
+    for (const float value : attribute.values) {
+      if (!std::isfinite(value)) {
+        throw OutputError(prefix + " attribute " + name +
+                          " has a non-finite value (expected finite numbers)");
+      }
+    }
+  }
+}
+
 void check_source(const std::string& path, const MeshFile& source) {
   const std::string prefix = path + ": source " + source.path;
   const size_t vertex_count = source.file_positions.size();
@@ -98,6 +148,7 @@ void check_source(const std::string& path, const MeshFile& source) {
       }
     }
   }
+  check_asset(prefix, source);
 }
 
 void check_frames(const std::string& path, const MeshFile& source,
@@ -113,7 +164,8 @@ void check_frames(const std::string& path, const MeshFile& source,
                       std::to_string(kMaxMorphTargets) +
                       ", the limit of common viewers such as Filament, Bevy and WebGL2: "
                       "--frames must be at most " +
-                      std::to_string(kMaxMorphTargets + 1) + ")");
+                      std::to_string(kMaxMorphTargets + 1) +
+                      ", or --split-every N writes several files)");
   }
   const size_t vertex_count = static_cast<size_t>(source.mesh.vertex_count());
   for (int k = 0; k < frame_count; ++k) {
@@ -137,36 +189,14 @@ void check_options(const std::string& path, const GltfAnimationOptions& options)
     throw OutputError(path + ": frame rate " + std::to_string(options.fps) +
                       " (expected a positive, finite number of frames per second)");
   }
+  if (options.first_frame < 0) {
+    throw OutputError(path + ": first frame " + std::to_string(options.first_frame) +
+                      " (expected 0 or more)");
+  }
 }
 
 // ---------------------------------------------------------------------------
-// Geometry in the file's vertex layout.
-
-//! Frame positions of the welded vertices, copied to every file vertex.
-std::vector<Vec3> in_file_layout(const MeshFile& source, const std::vector<Vec3>& welded) {
-  std::vector<Vec3> positions(source.welded_index.size());
-  for (size_t v = 0; v < positions.size(); ++v) positions[v] = welded[source.welded_index[v]];
-  return positions;
-}
-
-//! Area-weighted vertex normals: each triangle adds its unnormalized cross
-//! product (twice its area times its unit normal) to its three corners. Where
-//! the sum vanishes or overflows, `fallback[v]` is used.
-std::vector<Vec3> vertex_normals(const std::vector<Vec3>& positions,
-                                 const std::vector<Triangle>& triangles,
-                                 const std::vector<Vec3>& fallback) {
-  std::vector<Vec3> normals(positions.size(), Vec3::Zero());
-  for (const Triangle& t : triangles) {
-    const Vec3 area_normal =
-        (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
-    for (const int corner : t) normals[corner] += area_normal;
-  }
-  for (size_t v = 0; v < normals.size(); ++v) {
-    const double length = normals[v].norm();
-    normals[v] = (length > 0 && std::isfinite(length)) ? Vec3(normals[v] / length) : fallback[v];
-  }
-  return normals;
-}
+// Floats: every value is checked to fit, so no infinity reaches the file.
 
 //! Flattens to x, y, z floats; throws if a value does not fit a float.
 std::vector<float> to_floats(const std::vector<Vec3>& vectors, const std::string& path,
@@ -186,14 +216,23 @@ std::vector<float> to_floats(const std::vector<Vec3>& vectors, const std::string
   return values;
 }
 
-std::vector<Vec3> differences(const std::vector<Vec3>& to, const std::vector<Vec3>& from) {
-  std::vector<Vec3> result(to.size());
-  for (size_t v = 0; v < to.size(); ++v) result[v] = to[v] - from[v];
-  return result;
+//! `to - from` as floats, exactly 0 where the two agree as floats (pinned
+//! vertices, unchanged normals), so sparse targets see true zeros.
+std::vector<float> float_deltas(const std::vector<Vec3>& to, const std::vector<Vec3>& from,
+                                const std::string& path, const std::string& what) {
+  const std::vector<float> to_float = to_floats(to, path, what);
+  std::vector<float> deltas(to_float.size());
+  for (size_t i = 0; i < deltas.size(); ++i) {
+    const double base = from[i / 3][i % 3];
+    deltas[i] = to_float[i] == static_cast<float>(base)
+                    ? 0.0f
+                    : static_cast<float>(to[i / 3][i % 3] - base);
+  }
+  return deltas;
 }
 
 // ---------------------------------------------------------------------------
-// Buffer, buffer views and accessors. One buffer; one view per accessor.
+// Buffer, buffer views and accessors. One buffer; one view per array.
 
 //! Appends `bytes` to the buffer, 4-byte aligned, as a new buffer view.
 //! `target` is the GPU binding (vertex or index data) or 0 for none.
@@ -211,27 +250,96 @@ int append_buffer_view(tinygltf::Model& model, const void* bytes, size_t byte_le
   return static_cast<int>(model.bufferViews.size()) - 1;
 }
 
-//! Adds a float accessor of `type` (TINYGLTF_TYPE_SCALAR or _VEC3) over the
-//! flat `values`, with exact per-component min/max when asked.
-int append_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int type,
+int tinygltf_type(int components) {
+  switch (components) {
+    case 1:
+      return TINYGLTF_TYPE_SCALAR;
+    case 2:
+      return TINYGLTF_TYPE_VEC2;
+    case 3:
+      return TINYGLTF_TYPE_VEC3;
+    default:
+      return TINYGLTF_TYPE_VEC4;
+  }
+}
+
+//! Exact per-component bounds of the flat `values`: the floats themselves,
+//! widened, so that they print round-trip.
+void set_bounds(tinygltf::Accessor& accessor, const std::vector<float>& values, int components) {
+  accessor.minValues.assign(components, std::numeric_limits<double>::infinity());
+  accessor.maxValues.assign(components, -std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < values.size(); ++i) {
+    double& low = accessor.minValues[i % components];
+    double& high = accessor.maxValues[i % components];
+    low = std::min(low, static_cast<double>(values[i]));
+    high = std::max(high, static_cast<double>(values[i]));
+  }
+}
+
+//! Adds a float accessor of `components` per element over the flat `values`,
+//! with exact per-component min/max when asked.
+int append_float_accessor(tinygltf::Model& model, const std::vector<float>& values, int components,
                           int target, bool with_bounds) {
-  const int components = type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
   tinygltf::Accessor accessor;
   accessor.bufferView =
       append_buffer_view(model, values.data(), values.size() * sizeof(float), target);
   accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  accessor.type = type;
+  accessor.type = tinygltf_type(components);
   accessor.count = values.size() / components;
-  if (with_bounds) {
-    // The float values themselves, widened: exact, and printed round-trip.
-    accessor.minValues.assign(components, std::numeric_limits<double>::infinity());
-    accessor.maxValues.assign(components, -std::numeric_limits<double>::infinity());
-    for (size_t i = 0; i < values.size(); ++i) {
-      double& low = accessor.minValues[i % components];
-      double& high = accessor.maxValues[i % components];
-      low = std::min(low, static_cast<double>(values[i]));
-      high = std::max(high, static_cast<double>(values[i]));
+  if (with_bounds) set_bounds(accessor, values, components);
+  model.accessors.push_back(accessor);
+  return static_cast<int>(model.accessors.size()) - 1;
+}
+
+//! The little-endian bytes of `indices` as `component_type` integers.
+std::vector<unsigned char> index_bytes(const std::vector<std::uint32_t>& indices,
+                                       int component_type) {
+  const size_t size = component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                      : component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                                                                                 : 4;
+  std::vector<unsigned char> bytes;
+  bytes.reserve(size * indices.size());
+  for (const std::uint32_t index : indices) {
+    for (size_t b = 0; b < size; ++b) bytes.push_back(static_cast<unsigned char>(index >> (8 * b)));
+  }
+  return bytes;
+}
+
+//! A morph-target delta accessor (VEC3 floats, min/max as glTF requires for
+//! POSITION): sparse when the non-zero elements and their indices take fewer
+//! bytes than the dense array, no data at all when every element is zero.
+int append_delta_accessor(tinygltf::Model& model, const std::vector<float>& deltas) {
+  const size_t count = deltas.size() / 3;
+  std::vector<std::uint32_t> moved;
+  std::vector<float> moved_values;
+  for (size_t v = 0; v < count; ++v) {
+    if (deltas[3 * v] != 0 || deltas[3 * v + 1] != 0 || deltas[3 * v + 2] != 0) {
+      moved.push_back(static_cast<std::uint32_t>(v));
+      moved_values.insert(moved_values.end(), deltas.begin() + 3 * v, deltas.begin() + 3 * v + 3);
     }
+  }
+  const int index_type = count <= 256     ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE
+                         : count <= 65536 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                          : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  const std::vector<unsigned char> indices = index_bytes(moved, index_type);
+  if (indices.size() + moved_values.size() * sizeof(float) >= deltas.size() * sizeof(float)) {
+    return append_float_accessor(model, deltas, 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+  }
+  tinygltf::Accessor accessor;
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.type = TINYGLTF_TYPE_VEC3;
+  accessor.count = count;
+  set_bounds(accessor, deltas, 3);
+  if (!moved.empty()) {
+    accessor.sparse.isSparse = true;
+    accessor.sparse.count = static_cast<int>(moved.size());
+    accessor.sparse.indices.componentType = index_type;
+    accessor.sparse.indices.byteOffset = 0;  // tinygltf leaves these uninitialized
+    accessor.sparse.values.byteOffset = 0;
+    accessor.sparse.indices.bufferView =
+        append_buffer_view(model, indices.data(), indices.size(), 0);
+    accessor.sparse.values.bufferView =
+        append_buffer_view(model, moved_values.data(), moved_values.size() * sizeof(float), 0);
   }
   model.accessors.push_back(accessor);
   return static_cast<int>(model.accessors.size()) - 1;
@@ -241,26 +349,19 @@ int append_float_accessor(tinygltf::Model& model, const std::vector<float>& valu
 //! 65535, else UNSIGNED_INT.
 int append_index_accessor(tinygltf::Model& model, const std::vector<Triangle>& triangles,
                           size_t vertex_count) {
+  std::vector<std::uint32_t> indices;
+  indices.reserve(3 * triangles.size());
+  for (const Triangle& t : triangles) {
+    for (const int corner : t) indices.push_back(static_cast<std::uint32_t>(corner));
+  }
   tinygltf::Accessor accessor;
   accessor.type = TINYGLTF_TYPE_SCALAR;
-  accessor.count = 3 * triangles.size();
-  if (vertex_count <= 65535) {
-    std::vector<std::uint16_t> indices;
-    for (const Triangle& t : triangles) {
-      for (const int corner : t) indices.push_back(static_cast<std::uint16_t>(corner));
-    }
-    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-    accessor.bufferView = append_buffer_view(model, indices.data(), indices.size() * 2,
-                                             TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  } else {
-    std::vector<std::uint32_t> indices;
-    for (const Triangle& t : triangles) {
-      for (const int corner : t) indices.push_back(static_cast<std::uint32_t>(corner));
-    }
-    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    accessor.bufferView = append_buffer_view(model, indices.data(), indices.size() * 4,
-                                             TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  }
+  accessor.count = indices.size();
+  accessor.componentType = vertex_count <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT
+                                                 : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  const std::vector<unsigned char> bytes = index_bytes(indices, accessor.componentType);
+  accessor.bufferView =
+      append_buffer_view(model, bytes.data(), bytes.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   model.accessors.push_back(accessor);
   return static_cast<int>(model.accessors.size()) - 1;
 }
@@ -268,57 +369,139 @@ int append_index_accessor(tinygltf::Model& model, const std::vector<Triangle>& t
 // ---------------------------------------------------------------------------
 // The mesh: base primitive, morph targets, names.
 
-//! The base primitive: the source in its file layout, with its normals.
+//! What the whole mesh is made of, in the output layout.
+struct OutputMesh {
+  OutputLayout layout;
+  ShadingModel shading;
+  std::vector<Vec3> base_positions;
+  Shading base_shading;
+
+  OutputMesh(const MeshFile& source, const std::vector<Vec3>& first_frame, bool from_source)
+      : layout(output_layout(source)), shading(source, layout) {
+    if (from_source) {
+      for (const int v : layout.file_vertex) base_positions.push_back(source.file_positions[v]);
+      base_shading = shading.base();
+    } else {
+      base_positions = output_positions(layout, first_frame);
+      base_shading = shading.frame(base_positions);
+    }
+  }
+};
+
+//! TANGENT with xyz from `tangents` and the source's handedness w.
+std::vector<float> tangent_values(const std::vector<Vec3>& tangents,
+                                  const VertexAttribute& source_tangent, const std::string& path) {
+  std::vector<float> values;
+  const std::vector<float> xyz = to_floats(tangents, path, "tangent");
+  for (size_t v = 0; v < tangents.size(); ++v) {
+    values.insert(values.end(), xyz.begin() + 3 * v, xyz.begin() + 3 * v + 3);
+    values.push_back(source_tangent.values[4 * v + 3]);
+  }
+  return values;
+}
+
+//! The base primitive: the source (or the part's first frame) in the output
+//! layout, with its shading and the source's other attributes.
 tinygltf::Primitive base_primitive(tinygltf::Model& model, const std::string& path,
-                                   const MeshFile& source, const std::vector<Vec3>& base_normals) {
+                                   const MeshFile& source, const OutputMesh& mesh) {
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;  // tinygltf would write -1
   primitive.indices =
-      append_index_accessor(model, source.file_triangles, source.file_positions.size());
-  primitive.attributes["POSITION"] =
-      append_float_accessor(model, to_floats(source.file_positions, path, "source"),
-                            TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+      append_index_accessor(model, mesh.layout.triangles, mesh.base_positions.size());
+  primitive.attributes["POSITION"] = append_float_accessor(
+      model, to_floats(mesh.base_positions, path, "source"), 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
   primitive.attributes["NORMAL"] =
-      append_float_accessor(model, to_floats(base_normals, path, "source normal"),
-                            TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+      append_float_accessor(model, to_floats(mesh.base_shading.normals, path, "source normal"), 3,
+                            TINYGLTF_TARGET_ARRAY_BUFFER, true);
+  if (!source.asset) return primitive;
+  for (const auto& [name, attribute] : source.asset->attributes) {
+    if (name == "NORMAL") continue;
+    const std::vector<float> values =
+        name == "TANGENT" && !mesh.base_shading.tangents.empty()
+            ? tangent_values(mesh.base_shading.tangents, attribute, path)
+            : attribute.values;
+    primitive.attributes[name] = append_float_accessor(model, values, attribute.components,
+                                                       TINYGLTF_TARGET_ARRAY_BUFFER, true);
+  }
+  primitive.material = source.asset->material;
   return primitive;
 }
 
-//! Target k-1 for every frame k >= 1: POSITION and NORMAL deltas from the base.
+//! Target k-1 for every frame k >= 1: POSITION, NORMAL (and TANGENT) deltas
+//! from the base.
 void add_morph_targets(tinygltf::Model& model, tinygltf::Primitive& primitive,
-                       const std::string& path, const MeshFile& source,
-                       const std::vector<std::vector<Vec3>>& frames,
-                       const std::vector<Vec3>& base_normals) {
+                       const std::string& path, const OutputMesh& mesh,
+                       const std::vector<std::vector<Vec3>>& frames) {
   for (size_t k = 1; k < frames.size(); ++k) {
     const std::string frame = "frame " + std::to_string(k);
-    const std::vector<Vec3> positions = in_file_layout(source, frames[k]);
-    const std::vector<Vec3> normals =
-        vertex_normals(positions, source.file_triangles, base_normals);
+    const std::vector<Vec3> positions = output_positions(mesh.layout, frames[k]);
+    const Shading shading = mesh.shading.frame(positions);
     std::map<std::string, int> target;
-    target["POSITION"] = append_float_accessor(
-        model, to_floats(differences(positions, source.file_positions), path, frame),
-        TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
-    target["NORMAL"] = append_float_accessor(
-        model, to_floats(differences(normals, base_normals), path, frame + " normal"),
-        TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+    target["POSITION"] =
+        append_delta_accessor(model, float_deltas(positions, mesh.base_positions, path, frame));
+    target["NORMAL"] = append_delta_accessor(
+        model, float_deltas(shading.normals, mesh.base_shading.normals, path, frame + " normal"));
+    if (!shading.tangents.empty()) {
+      target["TANGENT"] = append_delta_accessor(
+          model,
+          float_deltas(shading.tangents, mesh.base_shading.tangents, path, frame + " tangent"));
+    }
     primitive.targets.push_back(target);
   }
 }
 
 //! mesh.extras.targetNames, which Blender and three.js use as shape-key names.
-tinygltf::Value target_names(int target_count) {
+tinygltf::Value target_names(int first_frame, int target_count) {
   tinygltf::Value::Array names;
-  for (int k = 1; k <= target_count; ++k) names.emplace_back(target_name(k));
+  for (int k = 1; k <= target_count; ++k) names.emplace_back(target_name(first_frame + k));
   tinygltf::Value::Object extras;
   extras["targetNames"] = tinygltf::Value(std::move(names));
   return tinygltf::Value(std::move(extras));
 }
 
 // ---------------------------------------------------------------------------
+// Material, textures, images and nodes of the source.
+
+//! The source's materials, textures and samplers as they were; images with
+//! bytes go into buffer views, so the output is one file.
+void add_materials(tinygltf::Model& model, const SourceAsset& asset) {
+  model.materials = asset.materials.materials;
+  model.textures = asset.materials.textures;
+  model.samplers = asset.materials.samplers;
+  model.extensionsUsed = asset.materials.extensionsUsed;
+  model.extensionsRequired = asset.materials.extensionsRequired;
+  for (tinygltf::Image image : asset.materials.images) {
+    if (!image.image.empty()) {
+      image.bufferView = append_buffer_view(model, image.image.data(), image.image.size(), 0);
+      image.uri.clear();
+      image.image.clear();
+    }
+    model.images.push_back(std::move(image));
+  }
+}
+
+//! The nodes that place the mesh (the source's node path, or one node named
+//! `name`); returns the index of the node that draws it.
+int add_nodes(tinygltf::Model& model, const MeshFile& source, const std::string& name) {
+  std::vector<tinygltf::Node> path;
+  if (source.asset) path = source.asset->node_path;
+  if (path.empty()) path.emplace_back();
+  if (path.back().name.empty()) path.back().name = name;
+  for (size_t n = 0; n + 1 < path.size(); ++n) path[n].children = {static_cast<int>(n + 1)};
+  path.back().mesh = 0;
+  model.nodes = path;
+  tinygltf::Scene scene;
+  scene.nodes.push_back(0);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+  return static_cast<int>(path.size()) - 1;
+}
+
+// ---------------------------------------------------------------------------
 // The animation: frame k at time k / fps shows exactly target k-1.
 
 void add_animation(tinygltf::Model& model, const std::string& path, int frame_count,
-                   int target_count, double fps) {
+                   int target_count, double fps, int node) {
   std::vector<float> times(frame_count);
   for (int k = 0; k < frame_count; ++k) {
     times[k] = static_cast<float>(k / fps);
@@ -332,13 +515,13 @@ void add_animation(tinygltf::Model& model, const std::string& path, int frame_co
   for (int k = 1; k < frame_count; ++k) weights[k * target_count + (k - 1)] = 1.0f;
 
   tinygltf::AnimationSampler sampler;
-  sampler.input = append_float_accessor(model, times, TINYGLTF_TYPE_SCALAR, 0, true);
-  sampler.output = append_float_accessor(model, weights, TINYGLTF_TYPE_SCALAR, 0, false);
+  sampler.input = append_float_accessor(model, times, 1, 0, true);
+  sampler.output = append_float_accessor(model, weights, 1, 0, false);
   sampler.interpolation = "LINEAR";
 
   tinygltf::AnimationChannel channel;
   channel.sampler = 0;
-  channel.target_node = 0;
+  channel.target_node = node;
   channel.target_path = "weights";
 
   tinygltf::Animation animation;
@@ -356,33 +539,82 @@ tinygltf::Model build_model(const std::string& path, const MeshFile& source,
   model.asset.generator = options.generator;
   model.buffers.emplace_back();
 
-  const std::vector<Vec3> base_normals =
-      vertex_normals(source.file_positions, source.file_triangles,
-                     std::vector<Vec3>(source.file_positions.size(), Vec3::UnitZ()));
-  tinygltf::Primitive primitive = base_primitive(model, path, source, base_normals);
-  add_morph_targets(model, primitive, path, source, frames, base_normals);
+  const OutputMesh mesh(source, frames.front(), options.first_frame == 0);
+  tinygltf::Primitive primitive = base_primitive(model, path, source, mesh);
+  add_morph_targets(model, primitive, path, mesh, frames);
 
   const int target_count = static_cast<int>(frames.size()) - 1;
   const std::string name = stem_of(source.path);
-  tinygltf::Mesh mesh;
-  mesh.name = name;
-  mesh.primitives.push_back(primitive);
-  mesh.weights.assign(target_count, 0.0);
-  mesh.extras = target_names(target_count);
-  model.meshes.push_back(mesh);
+  tinygltf::Mesh gltf_mesh;
+  gltf_mesh.name =
+      source.asset && !source.asset->mesh_name.empty() ? source.asset->mesh_name : name;
+  gltf_mesh.primitives.push_back(primitive);
+  gltf_mesh.weights.assign(target_count, 0.0);
+  gltf_mesh.extras = target_names(options.first_frame, target_count);
+  model.meshes.push_back(gltf_mesh);
 
-  tinygltf::Node node;
-  node.name = name;
-  node.mesh = 0;
-  model.nodes.push_back(node);
-
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
-
-  add_animation(model, path, static_cast<int>(frames.size()), target_count, options.fps);
+  const int node = add_nodes(model, source, name);
+  add_animation(model, path, static_cast<int>(frames.size()), target_count, options.fps, node);
+  if (source.asset) add_materials(model, *source.asset);
   return model;
+}
+
+// ---------------------------------------------------------------------------
+// Serialization: one JSON text for both formats.
+
+//! The model as .gltf JSON, indented by 2, the buffer as a base64 data URI.
+std::string gltf_json(tinygltf::Model& model) {
+  std::ostringstream text;
+  tinygltf::TinyGLTF gltf;
+  if (!gltf.WriteGltfSceneToStream(&model, text, /*prettyPrint=*/true, /*writeBinary=*/false)) {
+    throw std::logic_error("tinygltf could not serialize the model");
+  }
+  return text.str();
+}
+
+//! The buffer's "uri" member as tinygltf writes it (keys sorted: after
+//! "byteLength", the buffer's only other member).
+const char* const kBufferUri = ",\n      \"uri\": \"data:application/octet-stream;base64,";
+
+//! The .gltf text without the buffer's data URI: the JSON of a .glb.
+std::string without_buffer_uri(const std::string& json) {
+  const size_t begin = json.find(kBufferUri);
+  const size_t end =
+      begin == std::string::npos ? begin : json.find('"', begin + std::strlen(kBufferUri));
+  if (end == std::string::npos || json.find(kBufferUri, end) != std::string::npos) {
+    throw std::logic_error("unexpected buffer uri in tinygltf's JSON");
+  }
+  return json.substr(0, begin) + json.substr(end + 1);
+}
+
+void append_u32(std::string& bytes, std::uint32_t value) {
+  for (int b = 0; b < 4; ++b) bytes.push_back(static_cast<char>((value >> (8 * b)) & 0xFF));
+}
+
+//! A GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces,
+//! BIN chunk padded with zeros.
+std::string glb_bytes(std::string json, const std::vector<unsigned char>& bin) {
+  json.resize((json.size() + 3) / 4 * 4, ' ');
+  const size_t bin_length = (bin.size() + 3) / 4 * 4;
+  const size_t total = 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin_length);
+  if (total > std::numeric_limits<std::uint32_t>::max()) {
+    throw OutputError(
+        "the animation needs " + std::to_string(total) +
+        " bytes (expected at most 4 GiB, the GLB limit; write .gltf or fewer frames)");
+  }
+  std::string bytes = "glTF";
+  append_u32(bytes, 2);
+  append_u32(bytes, static_cast<std::uint32_t>(total));
+  append_u32(bytes, static_cast<std::uint32_t>(json.size()));
+  bytes += "JSON";
+  bytes += json;
+  if (!bin.empty()) {
+    append_u32(bytes, static_cast<std::uint32_t>(bin_length));
+    bytes += std::string("BIN\0", 4);
+    bytes.append(bin.begin(), bin.end());
+    bytes.resize(bytes.size() + bin_length - bin.size(), '\0');
+  }
+  return bytes;
 }
 
 }  // namespace
@@ -395,16 +627,52 @@ void write_gltf_animation(const std::string& path, const MeshFile& source,
   check_source(path, source);
   check_frames(path, source, frames);
   tinygltf::Model model = build_model(path, source, frames, options);
+  const std::string json = gltf_json(model);
+  const std::string contents = format == GltfFormat::kBinary
+                                   ? glb_bytes(without_buffer_uri(json), model.buffers.front().data)
+                                   : json;
+  write_file_atomically(path, [&](std::ostream& stream) { stream << contents; });
+}
 
-  write_file_atomically(path, [&](std::ostream& stream) {
-    tinygltf::TinyGLTF gltf;
-    // A stream has nowhere to put a separate .bin: for .gltf, tinygltf embeds
-    // the buffer as a base64 data URI; for .glb it becomes the BIN chunk.
-    const bool binary = format == GltfFormat::kBinary;
-    if (!gltf.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/!binary, binary)) {
-      stream.setstate(std::ios::failbit);
-    }
-  });
+std::vector<std::string> part_paths(const std::string& path, int parts) {
+  const std::string::size_type slash = path.rfind('/');
+  const std::string::size_type dot = path.rfind('.');
+  const bool has_extension =
+      dot != std::string::npos && (slash == std::string::npos || dot > slash + 1);
+  const std::string stem = has_extension ? path.substr(0, dot) : path;
+  const std::string extension = has_extension ? path.substr(dot) : "";
+  std::vector<std::string> paths;
+  for (int p = 1; p <= parts; ++p) {
+    char number[16];
+    std::snprintf(number, sizeof(number), "_part%03d", p);
+    paths.push_back(stem + number + extension);
+  }
+  return paths;
+}
+
+std::vector<std::string> write_gltf_animation_parts(const std::string& path, const MeshFile& source,
+                                                    const std::vector<std::vector<Vec3>>& frames,
+                                                    const GltfAnimationOptions& options,
+                                                    int targets_per_part) {
+  if (targets_per_part < 1 || targets_per_part > kMaxMorphTargets) {
+    throw OutputError(path + ": " + std::to_string(targets_per_part) +
+                      " morph targets per file (expected 1 to " + std::to_string(kMaxMorphTargets) +
+                      ")");
+  }
+  format_of(path);
+  const int frame_count = static_cast<int>(frames.size());
+  const int parts = std::max(1, (frame_count - 2) / targets_per_part + 1);
+  const std::vector<std::string> paths = part_paths(path, parts);
+  for (int p = 0; p < parts; ++p) {
+    const int first = p * targets_per_part;
+    const int last = std::min(first + targets_per_part, frame_count - 1);
+    GltfAnimationOptions part = options;
+    part.first_frame = options.first_frame + first;
+    write_gltf_animation(
+        paths[p], source,
+        std::vector<std::vector<Vec3>>(frames.begin() + first, frames.begin() + last + 1), part);
+  }
+  return paths;
 }
 
 }  // namespace shellmorph

@@ -16,12 +16,16 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <locale>
+#include <map>
+#include <memory>
 #include <numeric>
+#include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -29,6 +33,8 @@
 #include <vector>
 
 #include "errors.h"
+#include "gltf_accessor.h"
+#include "source_asset.h"
 #include "validation.h"
 
 namespace shellmorph {
@@ -40,6 +46,9 @@ const char* const kExpectedFormats = "expected .obj, .off, .ply, .stl, .gltf or 
 struct RawMesh {
   std::vector<Vec3> positions;             //!< in file order
   std::vector<std::vector<int>> polygons;  //!< file vertex numbers, file order
+  std::shared_ptr<SourceAsset> asset;      //!< what else the file carries, or null
+  //! OBJ with a split output layout: output vertex of each polygon corner.
+  std::vector<std::vector<int>> corner_vertices;
 };
 
 std::string lowercase_extension(const std::string& path) {
@@ -257,8 +266,24 @@ void check_obj_face(const std::string& path, int line, const std::vector<std::st
   }
 }
 
+//! OpenMesh's OBJ reader skips the lines it does not know, so binary data
+//! would read as an empty mesh.
+void check_is_text(const std::string& path, const std::string& text, const char* format) {
+  int line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if (c >= 0x20 || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') continue;
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02x", c);
+    throw InputError(line_of(path, line) + ": binary data (byte " + byte + " at offset " +
+                     std::to_string(i) + ") (expected " + format + " text)");
+  }
+}
+
 void check_obj_text(const std::string& path, const RawMesh& raw) {
   const std::string text = read_whole_file(path);
+  check_is_text(path, text, "OBJ");
   long long vertex_total = 0;
   for_each_line(text, [&](int, const std::vector<std::string_view>& words) {
     if (!words.empty() && words[0] == "v") ++vertex_total;
@@ -286,6 +311,209 @@ void check_obj_text(const std::string& path, const RawMesh& raw) {
                      " faces, the file has " + std::to_string(vertices) + " 'v' and " +
                      std::to_string(faces) + " 'f' lines (expected every line to be read)");
   }
+}
+
+// ---------------------------------------------------------------------------
+// OBJ texture coordinates and normals per face corner. OpenMesh numbers
+// vertices by `v` alone, so the `vt`/`vn` of each corner are read here, from
+// the text; where the corners of one `v` differ, the output layout gets one
+// vertex per distinct (v, vt, vn) (SourceAsset::file_vertex).
+
+//! One face corner: 0-based v, vt and vn numbers, -1 where the corner has none.
+using ObjCorner = std::array<long long, 3>;
+
+struct ObjCorners {
+  std::vector<std::array<float, 2>> uvs;      //!< `vt` lines, v flipped to glTF's top-left origin
+  std::vector<Vec3> normals;                  //!< `vn` lines, as written
+  std::vector<std::vector<ObjCorner>> faces;  //!< per `f` line
+  bool has_materials = false;                 //!< an `mtllib` or `usemtl` line
+};
+
+//! `count` finite numbers following words[0]; the rest of the line is ignored.
+std::vector<double> parse_numbers(const std::string& path, int line,
+                                  const std::vector<std::string_view>& words, std::size_t count,
+                                  const char* expected) {
+  std::vector<double> numbers(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i + 1 >= words.size() || !parse_whole(words[i + 1], numbers[i]) ||
+        !std::isfinite(numbers[i])) {
+      const std::string word =
+          i + 1 < words.size() ? "'" + std::string(words[i + 1]) + "'" : "nothing";
+      throw InputError(line_of(path, line) + ": " + word + " is not a finite number (expected " +
+                       expected + ")");
+    }
+  }
+  return numbers;
+}
+
+//! The 0-based number of a `vt` or `vn` reference ("" -> -1), checked against
+//! the file's `total` such lines; negative references count back from `so_far`.
+long long obj_reference(const std::string& path, int line, std::string_view word,
+                        std::string_view number, long long so_far, long long total,
+                        const char* kind) {
+  if (number.empty()) return -1;
+  long long value = 0;
+  if (!parse_whole(number, value) || value == 0) {
+    throw InputError(line_of(path, line) + ": '" + std::string(word) + "' has a bad " + kind +
+                     " reference (expected a number from 1, or a negative one counting back)");
+  }
+  value = value > 0 ? value - 1 : so_far + value;
+  if (value < 0 || value >= total) {
+    throw InputError(line_of(path, line) + ": '" + std::string(word) + "' refers to " + kind + " " +
+                     std::to_string(value) + ", which does not exist (expected a number below " +
+                     std::to_string(total) + ", counted from 0)");
+  }
+  return value;
+}
+
+ObjCorners read_obj_corners(const std::string& path) {
+  const std::string text = read_whole_file(path);
+  long long uv_total = 0, normal_total = 0;
+  for_each_line(text, [&](int, const std::vector<std::string_view>& words) {
+    if (words.empty()) return;
+    uv_total += words[0] == "vt";
+    normal_total += words[0] == "vn";
+  });
+  ObjCorners corners;
+  long long vertices = 0;
+  for_each_line(text, [&](int line, const std::vector<std::string_view>& words) {
+    if (words.empty()) return;
+    if (words[0] == "v") {
+      ++vertices;
+    } else if (words[0] == "vt") {
+      const double u = parse_numbers(path, line, words, 1, "u [v [w]] of a texture coordinate")[0];
+      const double v = words.size() > 2
+                           ? parse_numbers(path, line, words, 2, "u v of a texture coordinate")[1]
+                           : 0.0;
+      corners.uvs.push_back({static_cast<float>(u), static_cast<float>(1.0 - v)});
+    } else if (words[0] == "vn") {
+      const std::vector<double> n = parse_numbers(path, line, words, 3, "x y z of a normal");
+      corners.normals.emplace_back(n[0], n[1], n[2]);
+    } else if (words[0] == "f") {
+      std::vector<ObjCorner> face;
+      for (std::size_t w = 1; w < words.size(); ++w) {
+        const std::string_view word = words[w];
+        const std::size_t first = word.find('/');
+        const std::size_t second =
+            first == std::string_view::npos ? first : word.find('/', first + 1);
+        long long v = 0;
+        parse_whole(word.substr(0, first), v);  // checked by check_obj_face
+        v = v > 0 ? v - 1 : vertices + v;
+        const std::string_view vt = first == std::string_view::npos
+                                        ? std::string_view()
+                                        : word.substr(first + 1, second - first - 1);
+        const std::string_view vn =
+            second == std::string_view::npos ? std::string_view() : word.substr(second + 1);
+        face.push_back(
+            {v,
+             obj_reference(path, line, word, vt, static_cast<long long>(corners.uvs.size()),
+                           uv_total, "texture coordinate"),
+             obj_reference(path, line, word, vn, static_cast<long long>(corners.normals.size()),
+                           normal_total, "normal")});
+      }
+      corners.faces.push_back(std::move(face));
+    } else if (words[0] == "mtllib" || words[0] == "usemtl") {
+      corners.has_materials = true;
+    }
+  });
+  return corners;
+}
+
+//! Which (vt, vn) pairs each file vertex's corners carry, in order of first
+//! occurrence; -1 for an attribute that is not kept.
+std::vector<std::vector<std::pair<long long, long long>>> corner_kinds(const ObjCorners& corners,
+                                                                       std::size_t vertex_count,
+                                                                       bool keep_uv,
+                                                                       bool keep_normal) {
+  std::vector<std::vector<std::pair<long long, long long>>> kinds(vertex_count);
+  for (const std::vector<ObjCorner>& face : corners.faces) {
+    for (const ObjCorner& corner : face) {
+      const std::pair<long long, long long> kind(keep_uv ? corner[1] : -1,
+                                                 keep_normal ? corner[2] : -1);
+      auto& list = kinds[corner[0]];
+      if (std::find(list.begin(), list.end(), kind) == list.end()) list.push_back(kind);
+    }
+  }
+  return kinds;
+}
+
+//! The output layout and attributes of an OBJ file with `vt` or `vn`. An
+//! attribute is kept only if every face corner has it (glTF needs a value per
+//! vertex); a file vertex whose corners all agree stays one vertex.
+void add_obj_attributes(const std::string& path, RawMesh& raw) {
+  const ObjCorners corners = read_obj_corners(path);
+  auto asset = std::make_shared<SourceAsset>();
+  if (corners.has_materials) asset->dropped.push_back("OBJ materials (mtllib/usemtl)");
+  bool all_uv = !corners.uvs.empty(), all_normal = !corners.normals.empty();
+  // The faces OpenMesh read must be the `f` lines, corner by corner.
+  bool same_faces = corners.faces.size() == raw.polygons.size();
+  for (std::size_t f = 0; same_faces && f < corners.faces.size(); ++f) {
+    same_faces = corners.faces[f].size() == raw.polygons[f].size();
+    for (std::size_t c = 0; same_faces && c < corners.faces[f].size(); ++c) {
+      const ObjCorner& corner = corners.faces[f][c];
+      same_faces = corner[0] == raw.polygons[f][c];
+      all_uv = all_uv && corner[1] >= 0;
+      all_normal = all_normal && corner[2] >= 0 && corners.normals[corner[2]].norm() > 0;
+    }
+  }
+  if (!same_faces) all_uv = all_normal = false;
+  if (!corners.uvs.empty() && !all_uv) asset->dropped.push_back("vt (not on every face corner)");
+  if (!corners.normals.empty() && !all_normal) {
+    asset->dropped.push_back("vn (not a non-zero normal on every face corner)");
+  }
+  if (!all_uv && !all_normal) {
+    if (!asset->dropped.empty()) raw.asset = asset;
+    return;
+  }
+
+  const auto kinds = corner_kinds(corners, raw.positions.size(), all_uv, all_normal);
+  std::vector<int> first_output(raw.positions.size() + 1, 0);
+  bool split = false;
+  for (std::size_t v = 0; v < kinds.size(); ++v) {
+    split = split || kinds[v].size() > 1;
+    first_output[v + 1] =
+        first_output[v] + static_cast<int>(std::max<std::size_t>(1, kinds[v].size()));
+  }
+  const int output_count = first_output.back();
+  VertexAttribute uv{2, std::vector<float>(2 * output_count, 0.0f)};
+  VertexAttribute normal{3, std::vector<float>(3 * output_count, 0.0f)};
+  for (std::size_t v = 0; v < kinds.size(); ++v) {
+    normal.values[3 * first_output[v] + 2] = 1.0f;  // +Z for a vertex no face uses
+    for (std::size_t k = 0; k < kinds[v].size(); ++k) {
+      const int o = first_output[v] + static_cast<int>(k);
+      if (all_uv) {
+        uv.values[2 * o] = corners.uvs[kinds[v][k].first][0];
+        uv.values[2 * o + 1] = corners.uvs[kinds[v][k].first][1];
+      }
+      if (all_normal) {
+        const Vec3 n = corners.normals[kinds[v][k].second].normalized();
+        for (int axis = 0; axis < 3; ++axis)
+          normal.values[3 * o + axis] = static_cast<float>(n[axis]);
+      }
+    }
+  }
+  if (all_uv) asset->attributes["TEXCOORD_0"] = std::move(uv);
+  if (all_normal) asset->attributes["NORMAL"] = std::move(normal);
+  if (split) {
+    for (std::size_t v = 0; v < kinds.size(); ++v) {
+      for (int o = first_output[v]; o < first_output[v + 1]; ++o) {
+        asset->file_vertex.push_back(static_cast<int>(v));
+      }
+    }
+    for (const std::vector<ObjCorner>& face : corners.faces) {
+      std::vector<int> outputs;
+      for (const ObjCorner& corner : face) {
+        const auto& list = kinds[corner[0]];
+        const std::pair<long long, long long> kind(all_uv ? corner[1] : -1,
+                                                   all_normal ? corner[2] : -1);
+        outputs.push_back(
+            first_output[corner[0]] +
+            static_cast<int>(std::find(list.begin(), list.end(), kind) - list.begin()));
+      }
+      raw.corner_vertices.push_back(std::move(outputs));
+    }
+  }
+  raw.asset = asset;
 }
 
 //! The size test OpenMesh uses to tell binary STL from ASCII.
@@ -330,11 +558,31 @@ void check_ascii_stl(const std::string& path, const std::string& text, const Raw
   }
 }
 
+//! Neither a whole binary STL nor text starting with "solid": OpenMesh reads
+//! it as ASCII and finds nothing. Most often a binary STL cut short.
+void check_stl_kind(const std::string& path, const std::string& bytes) {
+  const std::size_t start = bytes.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos || bytes.compare(start, 5, "solid") == 0) return;
+  if (bytes.size() < 84) {
+    throw InputError(path + ": not an STL file (" + std::to_string(bytes.size()) +
+                     " bytes; expected ASCII starting with 'solid', or binary: an 84-byte "
+                     "header and 50 bytes per facet)");
+  }
+  std::uint32_t facets = 0;
+  std::memcpy(&facets, bytes.data() + 80, sizeof(facets));
+  throw InputError(path + ": truncated or malformed binary STL: the header announces " +
+                   std::to_string(facets) + " facets, " +
+                   std::to_string(84 + 50 * static_cast<std::uint64_t>(facets)) +
+                   " bytes, the file has " + std::to_string(bytes.size()) +
+                   " (expected 84 + 50 bytes per facet)");
+}
+
 void check_stl_text(const std::string& path, const RawMesh& raw) {
   const std::string bytes = read_whole_file(path);
   if (is_binary_stl(bytes)) {
     check_binary_stl(path, bytes);
   } else {
+    check_stl_kind(path, bytes);
     check_ascii_stl(path, bytes, raw);
   }
 }
@@ -450,16 +698,25 @@ RawMesh read_with_openmesh(const std::string& path, const std::string& extension
   if (extension == ".obj") check_obj_text(path, importer.raw());
   if (extension == ".stl") check_stl_text(path, importer.raw());
   check_recorded_indices(path, importer);
-  return importer.raw();
+  RawMesh raw = importer.raw();
+  if (extension == ".obj") add_obj_attributes(path, raw);
+  return raw;
 }
 
 // ---------------------------------------------------------------------------
 // tinygltf route
 
-//! Image data is irrelevant to the solve; not decoding it keeps a texture in
-//! an unsupported format from failing the whole load.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                const unsigned char*, int, void*) {
+//! Images are kept encoded, as the file has them, for the output to embed;
+//! not decoding them keeps a texture in an unsupported format from failing
+//! the whole load.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
+  if (image->mimeType.empty() && size >= 4) {  // an external file: tell by its signature
+    if (std::memcmp(bytes, "\x89PNG", 4) == 0) image->mimeType = "image/png";
+    if (std::memcmp(bytes, "\xFF\xD8\xFF", 3) == 0) image->mimeType = "image/jpeg";
+  }
   return true;
 }
 
@@ -474,9 +731,21 @@ std::string one_line(std::string text) {
   return result;
 }
 
+//! " (the header says N bytes, the file has M)" for a GLB whose length field
+//! disagrees with its size, the usual sign of a cut file; "" otherwise.
+std::string glb_length_note(const std::string& path) {
+  const std::string bytes = read_whole_file(path);
+  if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0) return "";
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 8, sizeof(length));
+  if (length == bytes.size()) return "";
+  return " (the header says " + std::to_string(length) + " bytes, the file has " +
+         std::to_string(bytes.size()) + ")";
+}
+
 tinygltf::Model load_gltf(const std::string& path, bool binary) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
+  loader.SetImageLoader(keep_encoded_image, nullptr);
   tinygltf::Model model;
   std::string error;
   std::string warning;
@@ -485,6 +754,7 @@ tinygltf::Model load_gltf(const std::string& path, bool binary) {
   if (!loaded) {
     std::string reason = one_line(error.empty() ? warning : error);
     if (reason.empty()) reason = "malformed file";
+    if (binary) reason += glb_length_note(path);
     throw InputError(path + ": cannot read glTF: " + reason);
   }
   return model;
@@ -541,16 +811,106 @@ AccessorView view_accessor(const std::string& path, const tinygltf::Model& model
   return result;
 }
 
-//! The first primitive of the first mesh that draws triangles.
-const tinygltf::Primitive& triangle_primitive(const std::string& path,
-                                              const tinygltf::Model& model) {
+bool draws_triangles(const tinygltf::Primitive& primitive) {
+  return primitive.mode == TINYGLTF_MODE_TRIANGLES || primitive.mode == -1;
+}
+
+std::string mode_name(int mode) {
+  static const char* const kNames[] = {"POINTS",    "LINES",          "LINE_LOOP",   "LINE_STRIP",
+                                       "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN"};
+  if (mode == -1) return "TRIANGLES";
+  return mode >= 0 && mode <= 6 ? kNames[mode] : "mode " + std::to_string(mode);
+}
+
+//! "mesh 0 \"body\" (primitives 0: TRIANGLES, 24 vertices; 1: LINES)", for
+//! every mesh of the file, separated by "; ".
+std::string list_meshes(const tinygltf::Model& model) {
+  std::string list;
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    const tinygltf::Mesh& mesh = model.meshes[m];
+    list += (m == 0 ? "" : "; ") + std::string("mesh ") + std::to_string(m);
+    if (!mesh.name.empty()) list += " \"" + mesh.name + "\"";
+    list += " (" + std::to_string(mesh.primitives.size()) + " primitive" +
+            (mesh.primitives.size() == 1 ? "" : "s");
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const tinygltf::Primitive& primitive = mesh.primitives[p];
+      list += (p == 0 ? ": " : ", ") + std::to_string(p) + " " + mode_name(primitive.mode);
+      const auto position = primitive.attributes.find("POSITION");
+      if (position != primitive.attributes.end() && position->second >= 0 &&
+          position->second < static_cast<int>(model.accessors.size())) {
+        list += " " + std::to_string(model.accessors[position->second].count) + " vertices";
+      }
+    }
+    list += ")";
+  }
+  return list;
+}
+
+//! The mesh named (or numbered) by `selection`, or the only one.
+int chosen_mesh(const std::string& path, const tinygltf::Model& model,
+                const MeshSelection& selection) {
   if (model.meshes.empty()) {
     throw InputError(path + ": no mesh (expected at least one mesh with a TRIANGLES primitive)");
   }
-  for (const tinygltf::Primitive& primitive : model.meshes[0].primitives) {
-    if (primitive.mode == TINYGLTF_MODE_TRIANGLES || primitive.mode == -1) return primitive;
+  if (selection.mesh.empty()) {
+    if (model.meshes.size() == 1) return 0;
+    throw InputError(
+        path + ": " + std::to_string(model.meshes.size()) +
+        " meshes (expected one, or --mesh NAME or INDEX to choose): " + list_meshes(model));
   }
-  throw InputError(path + ": mesh 0 has no TRIANGLES primitive (expected mode 4)");
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    if (model.meshes[m].name == selection.mesh) return static_cast<int>(m);
+  }
+  long long index = -1;
+  if (parse_whole(selection.mesh, index) && index >= 0 &&
+      index < static_cast<long long>(model.meshes.size())) {
+    return static_cast<int>(index);
+  }
+  throw InputError(path + ": no mesh named or numbered '" + selection.mesh +
+                   "' (expected one of: " + list_meshes(model) + ")");
+}
+
+//! Mesh and primitive numbers of the primitive to read.
+struct PrimitiveChoice {
+  int mesh = 0;
+  int primitive = 0;
+};
+
+//! The primitive `selection` names, or the chosen mesh's only TRIANGLES one.
+PrimitiveChoice choose_primitive(const std::string& path, const tinygltf::Model& model,
+                                 const MeshSelection& selection) {
+  PrimitiveChoice choice;
+  choice.mesh = chosen_mesh(path, model, selection);
+  const std::vector<tinygltf::Primitive>& primitives = model.meshes[choice.mesh].primitives;
+  const std::string mesh = "mesh " + std::to_string(choice.mesh);
+  if (selection.primitive >= 0) {
+    if (selection.primitive >= static_cast<int>(primitives.size())) {
+      throw InputError(path + ": " + mesh + " has no primitive " +
+                       std::to_string(selection.primitive) +
+                       " (expected one of: " + list_meshes(model) + ")");
+    }
+    if (!draws_triangles(primitives[selection.primitive])) {
+      throw InputError(path + ": " + mesh + " primitive " + std::to_string(selection.primitive) +
+                       " draws " + mode_name(primitives[selection.primitive].mode) +
+                       " (expected TRIANGLES, mode 4)");
+    }
+    choice.primitive = selection.primitive;
+    return choice;
+  }
+  std::vector<int> triangles;
+  for (std::size_t p = 0; p < primitives.size(); ++p) {
+    if (draws_triangles(primitives[p])) triangles.push_back(static_cast<int>(p));
+  }
+  if (triangles.empty()) {
+    throw InputError(path + ": " + mesh + " has no TRIANGLES primitive (expected mode 4)");
+  }
+  if (triangles.size() > 1) {
+    throw InputError(
+        path + ": " + mesh + " has " + std::to_string(triangles.size()) +
+        " TRIANGLES primitives (expected one, or --primitive N to choose): " + list_meshes(model));
+  }
+  choice.primitive = triangles.front();
+  return choice;
 }
 
 std::vector<Vec3> read_gltf_positions(const std::string& path, const tinygltf::Model& model,
@@ -637,9 +997,172 @@ std::vector<std::uint32_t> read_gltf_indices(const std::string& path, const tiny
   return indices;
 }
 
-RawMesh read_with_tinygltf(const std::string& path, bool binary) {
+//! Components of the attributes the output keeps, none for the others.
+std::vector<int> kept_components(const std::string& name) {
+  if (name == "NORMAL") return {3};
+  if (name == "TANGENT") return {4};
+  if (name.rfind("TEXCOORD_", 0) == 0) return {2};
+  if (name.rfind("COLOR_", 0) == 0) return {3, 4};
+  return {};
+}
+
+std::string expected_types(const std::string& name) {
+  std::string types;
+  for (const int components : kept_components(name)) {
+    types += (types.empty() ? "VEC" : " or VEC") + std::to_string(components);
+  }
+  return types;
+}
+
+//! NORMAL, TANGENT, TEXCOORD_n and COLOR_n of the primitive, decoded to
+//! floats; the names of other attributes go to `asset.dropped`.
+void read_gltf_attributes(const std::string& path, const tinygltf::Model& model,
+                          const tinygltf::Primitive& primitive, std::size_t vertex_count,
+                          SourceAsset& asset) {
+  for (const auto& [name, index] : primitive.attributes) {
+    if (name == "POSITION") continue;
+    const std::vector<int> components = kept_components(name);
+    if (components.empty()) {
+      asset.dropped.push_back(name);
+      continue;
+    }
+    const std::vector<double> values = decode_accessor(model, index, path, name);
+    const int type = model.accessors[index].type;
+    if (std::find(components.begin(), components.end(), component_count(type)) ==
+        components.end()) {
+      throw InputError(path + ": " + accessor_name(index, name) + " is " + type_name(type) +
+                       " (expected " + expected_types(name) + ")");
+    }
+    if (model.accessors[index].count != vertex_count) {
+      throw InputError(path + ": " + accessor_name(index, name) + " has " +
+                       std::to_string(model.accessors[index].count) + " elements (expected " +
+                       std::to_string(vertex_count) + ", one per POSITION)");
+    }
+    VertexAttribute attribute;
+    attribute.components = component_count(type);
+    attribute.values.reserve(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      attribute.values.push_back(static_cast<float>(values[i]));
+      if (!std::isfinite(attribute.values.back())) {
+        throw InputError(path + ": " + accessor_name(index, name) + " element " +
+                         std::to_string(i / attribute.components) +
+                         " is not finite (expected finite numbers)");
+      }
+    }
+    asset.attributes[name] = std::move(attribute);
+  }
+}
+
+//! The nodes from a scene root down to the first node that draws `mesh`,
+//! with only their names, transforms and extras.
+std::vector<tinygltf::Node> node_path(const tinygltf::Model& model, int mesh, SourceAsset& asset) {
+  const int count = static_cast<int>(model.nodes.size());
+  std::vector<int> parent(count, -1);
+  for (int n = 0; n < count; ++n) {
+    for (const int child : model.nodes[n].children) {
+      if (child >= 0 && child < count && parent[child] < 0) parent[child] = n;
+    }
+  }
+  int node = 0;
+  while (node < count && model.nodes[node].mesh != mesh) ++node;
+  if (node == count) return {};
+  if (model.nodes[node].skin >= 0)
+    asset.dropped.push_back("skin " + std::to_string(model.nodes[node].skin));
+  std::vector<tinygltf::Node> path;
+  for (int step = 0; node >= 0 && step < count; node = parent[node], ++step) {
+    const tinygltf::Node& source = model.nodes[node];
+    tinygltf::Node copy;
+    copy.name = source.name;
+    copy.matrix = source.matrix;
+    copy.rotation = source.rotation;
+    copy.scale = source.scale;
+    copy.translation = source.translation;
+    copy.extras = source.extras;
+    path.insert(path.begin(), copy);
+  }
+  return path;
+}
+
+//! Extension names used by `value` (an extension's own data) at any depth.
+void collect_nested_extensions(const tinygltf::Value& value, std::set<std::string>& names) {
+  if (value.IsArray()) {
+    for (std::size_t i = 0; i < value.ArrayLen(); ++i)
+      collect_nested_extensions(value.Get(static_cast<int>(i)), names);
+  } else if (value.IsObject()) {
+    for (const std::string& key : value.Keys()) {
+      const tinygltf::Value& child = value.Get(key);
+      if (key == "extensions" && child.IsObject()) {
+        for (const std::string& name : child.Keys()) names.insert(name);
+      }
+      collect_nested_extensions(child, names);
+    }
+  }
+}
+
+void collect_extensions(const tinygltf::ExtensionMap& extensions, std::set<std::string>& names) {
+  for (const auto& [name, value] : extensions) {
+    names.insert(name);
+    collect_nested_extensions(value, names);
+  }
+}
+
+//! Materials, textures, samplers and images of the source, and the
+//! extensions they use.
+tinygltf::Model material_part(const tinygltf::Model& model) {
+  tinygltf::Model part;
+  part.materials = model.materials;
+  part.textures = model.textures;
+  part.samplers = model.samplers;
+  part.images = model.images;
+  std::set<std::string> used;
+  for (const tinygltf::Material& m : part.materials) {
+    for (const tinygltf::ExtensionMap* extensions :
+         {&m.extensions, &m.pbrMetallicRoughness.extensions,
+          &m.pbrMetallicRoughness.baseColorTexture.extensions,
+          &m.pbrMetallicRoughness.metallicRoughnessTexture.extensions, &m.normalTexture.extensions,
+          &m.occlusionTexture.extensions, &m.emissiveTexture.extensions}) {
+      collect_extensions(*extensions, used);
+    }
+  }
+  for (const tinygltf::Texture& t : part.textures) collect_extensions(t.extensions, used);
+  for (const tinygltf::Sampler& t : part.samplers) collect_extensions(t.extensions, used);
+  for (const tinygltf::Image& t : part.images) collect_extensions(t.extensions, used);
+  for (const std::string& name : model.extensionsUsed) {
+    if (used.count(name) != 0) part.extensionsUsed.push_back(name);
+  }
+  for (const std::string& name : model.extensionsRequired) {
+    if (used.count(name) != 0) part.extensionsRequired.push_back(name);
+  }
+  return part;
+}
+
+std::shared_ptr<SourceAsset> gltf_asset(const std::string& path, const tinygltf::Model& model,
+                                        const PrimitiveChoice& choice, std::size_t vertex_count) {
+  auto asset = std::make_shared<SourceAsset>();
+  const tinygltf::Mesh& mesh = model.meshes[choice.mesh];
+  const tinygltf::Primitive& primitive = mesh.primitives[choice.primitive];
+  read_gltf_attributes(path, model, primitive, vertex_count, *asset);
+  if (!primitive.targets.empty()) {
+    asset->dropped.push_back("the source's " + std::to_string(primitive.targets.size()) +
+                             " morph targets");
+  }
+  for (const auto& extension : primitive.extensions) {
+    asset->dropped.push_back("primitive extension " + extension.first);
+  }
+  asset->mesh_name = mesh.name;
+  asset->node_path = node_path(model, choice.mesh, *asset);
+  asset->materials = material_part(model);
+  asset->material =
+      primitive.material >= 0 && primitive.material < static_cast<int>(model.materials.size())
+          ? primitive.material
+          : -1;
+  return asset;
+}
+
+RawMesh read_with_tinygltf(const std::string& path, bool binary, const MeshSelection& selection) {
   const tinygltf::Model model = load_gltf(path, binary);
-  const tinygltf::Primitive& primitive = triangle_primitive(path, model);
+  const PrimitiveChoice choice = choose_primitive(path, model, selection);
+  const tinygltf::Primitive& primitive = model.meshes[choice.mesh].primitives[choice.primitive];
   RawMesh raw;
   raw.positions = read_gltf_positions(path, model, primitive);
   const std::vector<std::uint32_t> indices =
@@ -649,6 +1172,7 @@ RawMesh read_with_tinygltf(const std::string& path, bool binary) {
     raw.polygons.push_back({static_cast<int>(indices[i]), static_cast<int>(indices[i + 1]),
                             static_cast<int>(indices[i + 2])});
   }
+  raw.asset = gltf_asset(path, model, choice, raw.positions.size());
   return raw;
 }
 
@@ -721,7 +1245,7 @@ void weld(MeshFile& file) {
   }
 }
 
-RawMesh read_raw(const std::string& path) {
+RawMesh read_raw(const std::string& path, const MeshSelection& selection) {
   const std::string extension = lowercase_extension(path);
   const bool by_openmesh =
       extension == ".obj" || extension == ".off" || extension == ".ply" || extension == ".stl";
@@ -731,7 +1255,7 @@ RawMesh read_raw(const std::string& path) {
   }
   check_readable(path);
   return by_openmesh ? read_with_openmesh(path, extension)
-                     : read_with_tinygltf(path, extension == ".glb");
+                     : read_with_tinygltf(path, extension == ".glb", selection);
 }
 
 }  // namespace
@@ -755,12 +1279,21 @@ MeshFile make_mesh_file(const std::string& path, const TriangleMesh& mesh) {
   return make_mesh_file(path, mesh.positions, polygons);
 }
 
-MeshFile read_mesh(const std::string& path) {
-  RawMesh raw = read_raw(path);
+MeshFile read_mesh(const std::string& path, const MeshSelection& selection) {
+  RawMesh raw = read_raw(path, selection);
   if (raw.positions.empty() || raw.polygons.empty()) {
     throw InputError(path + ": empty mesh (expected at least one triangle)");
   }
   MeshFile file = make_mesh_file(path, std::move(raw.positions), raw.polygons);
+  if (raw.asset && !raw.corner_vertices.empty()) {
+    // The same fan as the file's own triangles, so the two stay parallel.
+    for (const std::vector<int>& corners : raw.corner_vertices) {
+      for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+        raw.asset->triangles.push_back({corners[0], corners[k], corners[k + 1]});
+      }
+    }
+  }
+  file.asset = raw.asset;
   check_finite(file);
   return file;
 }

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "errors.h"
+#include "gltf_accessor.h"
 #include "gltf_validator.h"
 
 namespace shellmorph {
@@ -189,13 +190,11 @@ const unsigned char* accessor_bytes(const tinygltf::Model& model, int index) {
   return model.buffers.at(view.buffer).data.data() + view.byteOffset + accessor.byteOffset;
 }
 
+//! Every float of the accessor, dense or sparse.
 std::vector<float> floats_of(const tinygltf::Model& model, int index) {
-  const tinygltf::Accessor& accessor = model.accessors.at(index);
-  EXPECT_EQ(accessor.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
-  const size_t count = accessor.count * (accessor.type == TINYGLTF_TYPE_VEC3 ? 3 : 1);
-  std::vector<float> values(count);
-  std::memcpy(values.data(), accessor_bytes(model, index), count * sizeof(float));
-  return values;
+  EXPECT_EQ(model.accessors.at(index).componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const std::vector<double> decoded = decode_accessor(model, index, "test");
+  return std::vector<float>(decoded.begin(), decoded.end());
 }
 
 std::vector<Eigen::Vector3f> vec3s_of(const tinygltf::Model& model, int index) {
@@ -328,7 +327,7 @@ TEST(GltfWriter, FloatAccessorBoundsAreExactAndPresentWhereRequired) {
     if (accessor.minValues.empty() || accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
       continue;
     }
-    const size_t components = accessor.type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
+    const size_t components = component_count(accessor.type);
     ASSERT_EQ(accessor.minValues.size(), components);
     ASSERT_EQ(accessor.maxValues.size(), components);
     std::vector<double> low(components, INFINITY), high(components, -INFINITY);
