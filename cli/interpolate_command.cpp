@@ -3,9 +3,11 @@
 #include "animation.h"
 #include "commands.h"
 #include "errors.h"
+#include "frame_export.h"
 #include "gltf_writer.h"
 #include "keyframes.h"
 #include "mesh_check.h"
+#include "mesh_io.h"
 
 #include <unistd.h>
 
@@ -29,10 +31,20 @@ const char* const kHelp =
     "  -o, --output OUT   the animation; .glb (binary) or .gltf (JSON, embedded data)\n"
     "  --pins FILE        vertices that follow the keyframes linearly: 0-based\n"
     "                     indices, a-b ranges, # comments; may be repeated\n"
-    "  --frames N         frames including both keyframes, 2 to 257 (default 24)\n"
+    "  --frames N         frames including both keyframes, 2 to 257 in one file\n"
+    "                     (default 24); more need --split-every or --frames-dir only\n"
+    "  --split-every T    write OUT as OUT_part001.EXT, OUT_part002.EXT, ... of at most\n"
+    "                     T morph targets each (1 to 256); part p starts at frame p*T\n"
+    "  --frames-dir DIR   also (or, without -o, only) write every frame as its own mesh,\n"
+    "                     DIR/frame_0000.obj ..., in the source file's vertex order\n"
+    "  --frames-format F  obj (default: v, vt, vn, f) or ply (positions and faces)\n"
+    "  --mesh NAME        glTF keyframes with several meshes: the mesh to use, by\n"
+    "                     name or index (both keyframes)\n"
+    "  --primitive N      glTF: the primitive of that mesh, if it has several\n"
     "  --fps F            frames per second of the animation (default 24)\n"
     "%s"
-    "  --max-iterations K solver iterations per frame (default 100)\n"
+    "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
+    "                     needs more is solved in substeps from the previous one\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
     "                     motion of the previous two\n"
     "  -v, --verbose      one line per frame on stderr: iterations, energy, time\n"
@@ -45,6 +57,8 @@ const char* const kHelp =
 
 //! Glitch-free limit of common viewers: 256 morph targets per mesh.
 constexpr int kMaxFrames = kMaxMorphTargets + 1;
+//! Frames with --split-every or --frames-dir alone.
+constexpr int kMaxSplitFrames = 100000;
 
 struct InterpolateSettings {
   std::string source, target, output;
@@ -53,6 +67,10 @@ struct InterpolateSettings {
   double fps = 24;            //!< animation frames per second
   bool volume_given = false;  //!< the user chose nu (warn if it cannot apply)
   bool verbose = false;       //!< per-frame lines on stderr
+  MeshSelection selection;    //!< --mesh, --primitive: which glTF mesh to read
+  int split_every = 0;        //!< --split-every: targets per file; 0: one file
+  std::string frames_dir;     //!< --frames-dir: one mesh file per frame, or empty
+  FrameFormat frames_format = FrameFormat::kObj;  //!< --frames-format
 };
 
 std::string lower_extension(const std::string& path) {
@@ -78,7 +96,7 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
     } else if (reader.value("--frames", text)) {
-      s.interpolation.frames = parse_integer("--frames", text, 2, kMaxFrames);
+      s.interpolation.frames = parse_integer("--frames", text, 2, kMaxSplitFrames);
     } else if (reader.value("--fps", text)) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--max-iterations", text)) {
@@ -87,6 +105,16 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.interpolation.extrapolate = false;
     } else if (reader.flag("--verbose", "-v")) {
       s.verbose = true;
+    } else if (reader.value("--split-every", text)) {
+      s.split_every = parse_integer("--split-every", text, 1, kMaxMorphTargets);
+    } else if (reader.value("--frames-dir", text)) {
+      s.frames_dir = text;
+    } else if (reader.value("--frames-format", text)) {
+      s.frames_format = parse_frame_format(text);
+    } else if (reader.value("--mesh", text)) {
+      s.selection.mesh = text;
+    } else if (reader.value("--primitive", text)) {
+      s.selection.primitive = parse_integer("--primitive", text, 0, 1 << 30);
     } else if (!read_stiffness(reader, s.interpolation.stiffness, s.volume_given)) {
       reader.reject("interpolate");
     }
@@ -97,11 +125,20 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
                      " files; see 'shellmorph interpolate --help')");
   s.source = positionals[0];
   s.target = positionals[1];
-  if (s.output.empty()) throw UsageError("interpolate: missing -o OUT.glb or -o OUT.gltf");
+  if (s.output.empty() && s.frames_dir.empty())
+    throw UsageError("interpolate: missing -o OUT.glb or -o OUT.gltf (or --frames-dir DIR)");
   const std::string ext = lower_extension(s.output);
-  if (ext != ".glb" && ext != ".gltf")
+  if (!s.output.empty() && ext != ".glb" && ext != ".gltf")
     throw UsageError(s.output + ": unsupported output format '" + ext +
                      "' (expected .glb or .gltf)");
+  if (!s.output.empty() && s.split_every == 0 && s.interpolation.frames > kMaxFrames)
+    throw UsageError("--frames: " + std::to_string(s.interpolation.frames) + " frames need " +
+                     std::to_string(s.interpolation.frames - 1) + " morph targets, more than the " +
+                     std::to_string(kMaxMorphTargets) +
+                     " that viewers play in one mesh (expected at most " +
+                     std::to_string(kMaxFrames) +
+                     "; --split-every T writes several files of at most T targets, "
+                     "--frames-dir DIR one mesh per frame)");
   return s;
 }
 
@@ -116,23 +153,30 @@ void check_output(const InterpolateSettings& s) {
                        " (expected a new file name)");
   const fs::path dir = fs::path(s.output).parent_path();
   if (!dir.empty() && !fs::is_directory(dir, ec))
-    throw OutputError(s.output + ": cannot write (directory " + dir.string() + " does not exist)");
+    throw OutputError(s.output + ": cannot write (" +
+                      (fs::exists(dir, ec) ? dir.string() + " is not a directory"
+                                           : "directory " + dir.string() + " does not exist") +
+                      ")");
 }
 
 void report_frame(const FrameReport& report, int frames, bool verbose, bool progress) {
   if (!report.solve.converged) {
     if (progress) std::fprintf(stderr, "\n");
     std::fprintf(stderr,
-                 "warning: frame %d (t = %.4g) did not converge: %s after %d iterations "
-                 "(energy %.6g)\n",
+                 "warning: frame %d (t = %.4g) did not converge: %s after %d iterations in %d "
+                 "substeps (energy %.6g)\n",
                  report.frame, report.t, report.solve.reason.c_str(), report.solve.iterations,
-                 report.solve.final_energy);
+                 report.solves, report.solve.final_energy);
   }
   if (verbose) {
     std::fprintf(
-        stderr, "frame %d/%d t=%.4f iterations=%d factorizations=%d energy=%.6g -> %.6g %.3fs\n",
-        report.frame, frames - 1, report.t, report.solve.iterations, report.solve.factorizations,
-        report.solve.initial_energy, report.solve.final_energy, report.seconds);
+        stderr,
+        "frame %d/%d t=%.4f solves=%d iterations=%d factorizations=%d (%.3fs) evaluation %.3fs "
+        "energy=%.6g -> %.6g %.3fs\n",
+        report.frame, frames - 1, report.t, report.solves, report.solve.iterations,
+        report.solve.factorizations, report.solve.factorization_seconds,
+        report.solve.evaluation_seconds, report.solve.initial_energy, report.solve.final_energy,
+        report.seconds);
   } else if (progress) {
     std::fprintf(stderr, "\rframe %d of %d", report.frame + 1, frames);
   }
@@ -148,8 +192,10 @@ int run_interpolate(const std::vector<std::string>& args) {
     return 0;
   }
   check_output(s);
-  const MeshFile source = load_keyframe(s.source);
-  const MeshFile target = load_keyframe(s.target, &source);
+  const MeshFile source = load_keyframe(s.source, nullptr, s.selection);
+  const MeshFile target = load_keyframe(s.target, &source, s.selection);
+  if (const std::string unkept = unkept_warning(source); !unkept.empty())
+    std::fprintf(stderr, "%s\n", unkept.c_str());
   const std::vector<int> pins = load_pins(s.pin_files, source);
   const bool volume_requested = s.volume_given && s.interpolation.stiffness.volume > 0;
   for (const std::string& note : keyframe_notes(source, target, volume_requested))
@@ -169,7 +215,12 @@ int run_interpolate(const std::vector<std::string>& args) {
 
   GltfAnimationOptions output;
   output.fps = s.fps;
-  write_gltf_animation(s.output, source, animation.frames, output);
+  if (!s.output.empty() && s.split_every > 0)
+    write_gltf_animation_parts(s.output, source, animation.frames, output, s.split_every);
+  else if (!s.output.empty())
+    write_gltf_animation(s.output, source, animation.frames, output);
+  if (!s.frames_dir.empty())
+    write_frame_meshes(s.frames_dir, source, animation.frames, s.frames_format);
   return 0;
 }
 

@@ -2,6 +2,9 @@
 """Writes the shellmorph samples: small keyframe pairs a new user can run at once.
 
     python3 samples/make_samples.py [OUTDIR]     (default: the samples folder)
+    python3 samples/make_samples.py --tube RINGS SEGMENTS DEGREES OUT.obj
+        one tube of another resolution (benchmarks); its pins are the first
+        ring and the first cap centre: 0..SEGMENTS-1 and RINGS*SEGMENTS
 
 Everything is computed here from a few parameters, so the files are exactly
 reproducible; the test suite checks that the committed samples match this
@@ -66,16 +69,16 @@ def tube_point(s, u, v, angle):
     return (cx + u * math.cos(theta), v, cz - u * math.sin(theta))
 
 
-def tube(angle_degrees):
+def tube(angle_degrees, rings=TUBE_RINGS, segments=TUBE_SEGMENTS):
     """Capped tube, rings of TUBE_SEGMENTS vertices plus one centre per cap.
     Vertices: ring r (0 at z = 0), segment j at index r*SEGMENTS + j; then the
     centres of the z = 0 and the far cap."""
     angle = math.radians(angle_degrees)
     verts = []
-    for r in range(TUBE_RINGS):
-        s = TUBE_LENGTH * r / (TUBE_RINGS - 1)
-        for j in range(TUBE_SEGMENTS):
-            phi = 2 * math.pi * j / TUBE_SEGMENTS
+    for r in range(rings):
+        s = TUBE_LENGTH * r / (rings - 1)
+        for j in range(segments):
+            phi = 2 * math.pi * j / segments
             verts.append(tube_point(s, TUBE_RADIUS * math.cos(phi), TUBE_RADIUS * math.sin(phi), angle))
     start_cap = len(verts)
     verts.append(tube_point(0.0, 0.0, 0.0, angle))
@@ -83,14 +86,14 @@ def tube(angle_degrees):
     verts.append(tube_point(TUBE_LENGTH, 0.0, 0.0, angle))
 
     faces = []
-    n = TUBE_SEGMENTS
-    for r in range(TUBE_RINGS - 1):
+    n = segments
+    for r in range(rings - 1):
         for j in range(n):
             a, b = r * n + j, r * n + (j + 1) % n
             c, d = a + n, b + n
             faces.append((a, b, d))      # outward: counter-clockwise seen from outside
             faces.append((a, d, c))
-    last = (TUBE_RINGS - 1) * n
+    last = (rings - 1) * n
     for j in range(n):
         faces.append((start_cap, (j + 1) % n, j))
         faces.append((end_cap, last + j, last + (j + 1) % n))
@@ -98,6 +101,11 @@ def tube(angle_degrees):
 
 
 def main():
+    if len(sys.argv) == 6 and sys.argv[1] == "--tube":
+        rings, segments, degrees = int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
+        v, f = tube(degrees, rings, segments)
+        write_obj(sys.argv[5], ["capped tube, %d rings of %d, bent by %g degrees" % (rings, segments, degrees)], v, f)
+        return
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
     os.makedirs(out, exist_ok=True)
     made_by = "made by samples/make_samples.py; do not edit"

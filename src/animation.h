@@ -25,7 +25,8 @@ struct InterpolationOptions {
 struct FrameReport {
   int frame = 0;
   double t = 0;
-  FrameResult solve;   //!< iterations, energies, convergence
+  FrameResult solve;   //!< iterations, energies, convergence, summed over solves
+  int solves = 0;      //!< 1, or more when the step from the previous frame was split
   double seconds = 0;  //!< wall time of the solve
 };
 

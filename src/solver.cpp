@@ -7,7 +7,9 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -39,6 +41,19 @@ struct VolumeBlock {
 };
 
 const double kInfinity = std::numeric_limits<double>::infinity();
+
+//! Adds the wall time of its scope to a counter.
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 }  // namespace
 
@@ -116,6 +131,11 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
   cholmod_start(&common);
   common.print = 0;
   common.quick_return_if_not_posdef = 1;
+  if (const char* o = std::getenv("SM_ORDER")) {  // EXPERIMENT
+    common.nmethods = 1;
+    common.method[0].ordering = std::atoi(o);
+    common.postorder = 1;
+  }
   gradient.resize(unknowns);
   volume_rows.resize(unknowns, static_cast<Eigen::Index>(volumes.size()));
   if (unknowns > 0) build_pattern();
@@ -302,7 +322,15 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   std::copy(new_targets.volumes.begin(), new_targets.volumes.end(), targets.volumes.begin());
 
   FrameResult result;
-  double energy = evaluate(positions, true);
+  auto timed_evaluate = [&](const std::vector<Vec3>& x, bool linearize) {
+    ScopedTimer timer(result.evaluation_seconds);
+    return evaluate(x, linearize);
+  };
+  auto timed_factorize = [&](double damping) {
+    ScopedTimer timer(result.factorization_seconds);
+    return factorize(damping);
+  };
+  double energy = timed_evaluate(positions, true);
   result.initial_energy = result.final_energy = energy;
   if (!std::isfinite(energy)) {
     result.reason = "the starting shape has a collapsed triangle";
@@ -327,7 +355,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
     ++result.factorizations;
-    if (!factorize(damping)) {
+    if (!timed_factorize(damping)) {
       damping = std::max(10 * damping, 1e-12);
       continue;
     }
@@ -339,7 +367,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       trial[v] = positions[v] + step.segment<3>(3 * u);
       longest_move = std::max(longest_move, step.segment<3>(3 * u).norm());
     }
-    const double trial_energy = evaluate(trial, false);
+    const double trial_energy = timed_evaluate(trial, false);
     double damped_norm = 0;
     for (int i = 0; i < unknowns; ++i)
       damped_norm += std::max(undamped_diagonal[i], 0.0) * step[i] * step[i];
@@ -364,7 +392,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
       damping = std::max(damping, 1e-15);
       damping_growth = 2;
-      evaluate(positions, true);
+      timed_evaluate(positions, true);
       save_diagonal();
       trial = positions;
     } else {

@@ -15,8 +15,9 @@
 namespace shellmorph {
 
 struct SolverOptions {
-  //! Iterations (accepted or rejected steps) per frame before giving up.
-  int max_iterations = 100;
+  //! Iterations (accepted or rejected steps) per solve; a frame whose solve
+  //! does not converge within them is split into substeps.
+  int max_iterations = 30;
   //! Converged when an accepted step moves no vertex farther than this
   //! fraction of the rest shape's bounding-box diagonal...
   double step_tolerance = 1e-7;
@@ -29,8 +30,10 @@ struct SolverOptions {
 
 //! What one frame's solve did.
 struct FrameResult {
-  int iterations = 0;      //!< steps tried
-  int factorizations = 0;  //!< numeric Cholesky factorizations
+  int iterations = 0;                //!< steps tried
+  int factorizations = 0;            //!< numeric Cholesky factorizations
+  double factorization_seconds = 0;  //!< spent in numeric factorizations
+  double evaluation_seconds = 0;     //!< spent evaluating residuals and Jacobians
   double initial_energy = 0;
   double final_energy = 0;
   bool converged = false;
