@@ -16,6 +16,7 @@ const char* const kUsage =
     "usage: shellmorph interpolate SOURCE TARGET -o OUT.{gltf,glb} [options]\n"
     "       shellmorph energy SOURCE TARGET MESH [--t T] [options]\n"
     "       shellmorph check FILE... [--json]\n"
+    "       shellmorph compare A B [--tolerance REL] [--absolute FLOOR]\n"
     "       shellmorph --help | --version\n"
     "\n"
     "Fills in the frames between two keyframe meshes of the same connectivity by\n"
@@ -26,6 +27,7 @@ const char* const kUsage =
     "  interpolate    solve the in-between frames and write the animation\n"
     "  energy         print the shell energy of a mesh against the targets at t\n"
     "  check          report what is wrong or unusual about mesh files\n"
+    "  compare        compare two glTF outputs within a tolerance (golden files)\n"
     "\n"
     "exit codes: 0 success, 1 usage, 2 bad input, 3 solver failure,\n"
     "            4 cannot write output\n";
@@ -46,6 +48,7 @@ int dispatch(const std::vector<std::string>& args) {
   if (command == "interpolate") return cli::run_interpolate(rest);
   if (command == "energy") return cli::run_energy(rest);
   if (command == "check") return cli::run_check(rest);
+  if (command == "compare") return cli::run_compare(rest);
   throw UsageError("unknown command '" + command +
                    "' (expected interpolate or energy; see "
                    "'shellmorph --help')");

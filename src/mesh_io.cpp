@@ -1298,4 +1298,11 @@ MeshFile read_mesh(const std::string& path, const MeshSelection& selection) {
   return file;
 }
 
+std::string unkept_warning(const MeshFile& file) {
+  if (!file.asset || file.asset->dropped.empty()) return "";
+  std::string list;
+  for (const std::string& what : file.asset->dropped) list += (list.empty() ? "" : ", ") + what;
+  return "warning: " + file.path + ": not kept in the output: " + list;
+}
+
 }  // namespace shellmorph

@@ -38,6 +38,10 @@ namespace shellmorph {
 //!        names the element.
 MeshFile read_mesh(const std::string& path, const MeshSelection& selection = {});
 
+//! "warning: PATH: not kept in the output: JOINTS_0, skin 0, ..." for what
+//! read_mesh found in the file but the output cannot carry; "" if nothing.
+std::string unkept_warning(const MeshFile& file);
+
 //! Builds a MeshFile from polygons in file vertex numbers (the last step of
 //! read_mesh, usable for procedural meshes): fan-triangulates and welds.
 //! Face numbers in `source_face` are positions in `polygons`.
