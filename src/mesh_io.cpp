@@ -684,10 +684,22 @@ void check_off_text(const std::string& path) {
   }
 }
 
+//! OpenMesh's PLY reader loops forever on a header without "end_header"
+//! (a file cut inside its header), so the header is checked first.
+void check_ply_header(const std::string& path) {
+  const std::string bytes = read_whole_file(path);
+  if (bytes.compare(0, 3, "ply") != 0) return;  // not PLY at all: OpenMesh says so
+  if (bytes.find("\nend_header") == std::string::npos) {
+    throw InputError(path + ": the PLY header has no 'end_header' line (expected a complete "
+                     "header; the file may be cut short)");
+  }
+}
+
 RawMesh read_with_openmesh(const std::string& path, const std::string& extension) {
   // OpenMesh's OFF reader may read uninitialized memory on a truncated file,
   // so that file is checked before it is read.
   if (extension == ".off") check_off_text(path);
+  if (extension == ".ply") check_ply_header(path);
   silence_openmesh();
   OpenMeshPolyMesh mesh;
   RecordingImporter importer(mesh);
