@@ -1,5 +1,7 @@
 #include "output_layout.h"
 
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -76,9 +78,12 @@ std::vector<Vec3> output_positions(const OutputLayout& layout, const std::vector
 ShadingModel::ShadingModel(const MeshFile& source, const OutputLayout& layout)
     : triangles_(layout.triangles) {
   const size_t count = layout.file_vertex.size();
-  std::vector<Vec3> positions(count);
-  for (size_t v = 0; v < count; ++v) positions[v] = source.file_positions[layout.file_vertex[v]];
-  computed_base_ = vertex_normals(positions, triangles_, std::vector<Vec3>(count, Vec3::UnitZ()));
+  base_positions_.resize(count);
+  for (size_t v = 0; v < count; ++v) {
+    base_positions_[v] = source.file_positions[layout.file_vertex[v]];
+  }
+  computed_base_ =
+      vertex_normals(base_positions_, triangles_, std::vector<Vec3>(count, Vec3::UnitZ()));
   if (const VertexAttribute* normal = find_attribute(source, "NORMAL", 3, count)) {
     base_.normals = xyz_of(*normal);
     source_normals_ = true;
@@ -88,6 +93,43 @@ ShadingModel::ShadingModel(const MeshFile& source, const OutputLayout& layout)
   if (const VertexAttribute* tangent = find_attribute(source, "TANGENT", 4, count)) {
     base_.tangents = xyz_of(*tangent);
   }
+  if (source_normals_ || !base_.tangents.empty()) {
+    neighbours_.resize(count);
+    for (const Triangle& t : triangles_) {
+      for (int corner = 0; corner < 3; ++corner) {
+        for (const int other : {t[(corner + 1) % 3], t[(corner + 2) % 3]}) {
+          std::vector<int>& list = neighbours_[t[corner]];
+          if (std::find(list.begin(), list.end(), other) == list.end()) list.push_back(other);
+        }
+      }
+    }
+  }
+}
+
+std::vector<Eigen::Matrix3d> ShadingModel::local_rotations(const std::vector<Vec3>& positions,
+                                                           const std::vector<Vec3>& normals) const {
+  std::vector<Eigen::Matrix3d> rotations(positions.size(), Eigen::Matrix3d::Identity());
+  for (size_t v = 0; v < positions.size(); ++v) {
+    if (neighbours_[v].empty()) continue;
+    // Kabsch on the one-ring edges, plus the normal (scaled like an edge) so
+    // that a flat neighbourhood still determines the rotation.
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    double length = 0;
+    for (const int n : neighbours_[v]) {
+      const Vec3 before = base_positions_[n] - base_positions_[v];
+      covariance += (positions[n] - positions[v]) * before.transpose();
+      length += before.norm();
+    }
+    length /= static_cast<double>(neighbours_[v].size());
+    covariance += length * length * normals[v] * computed_base_[v].transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
+                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+    flip(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+    rotations[v] = svd.matrixU() * flip * svd.matrixV().transpose();
+    if (!rotations[v].allFinite()) rotations[v].setIdentity();
+  }
+  return rotations;
 }
 
 Shading ShadingModel::frame(const std::vector<Vec3>& output_positions) const {
@@ -97,13 +139,12 @@ Shading ShadingModel::frame(const std::vector<Vec3>& output_positions) const {
     shading.normals = computed;
     return shading;
   }
+  const std::vector<Eigen::Matrix3d> turn = local_rotations(output_positions, computed);
   shading.normals.resize(computed.size());
   shading.tangents.resize(base_.tangents.size());
   for (size_t v = 0; v < computed.size(); ++v) {
-    const Eigen::Quaterniond turn =
-        Eigen::Quaterniond::FromTwoVectors(computed_base_[v], computed[v]);
-    shading.normals[v] = source_normals_ ? Vec3(turn * base_.normals[v]) : computed[v];
-    if (!shading.tangents.empty()) shading.tangents[v] = turn * base_.tangents[v];
+    shading.normals[v] = source_normals_ ? Vec3(turn[v] * base_.normals[v]) : computed[v];
+    if (!shading.tangents.empty()) shading.tangents[v] = turn[v] * base_.tangents[v];
   }
   return shading;
 }

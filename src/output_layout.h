@@ -1,6 +1,7 @@
 // The vertex layout the writers emit, and how its normals follow the motion.
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "mesh.h"
@@ -32,10 +33,12 @@ struct Shading {
 //! How shading follows the motion. Each frame gets area-weighted vertex
 //! normals in the output layout, so vertices split at hard edges keep their
 //! own face's normal. Where the source has its own NORMAL (and TANGENT), those
-//! are carried along by the rotation that takes the computed source normal to
-//! the computed frame normal: authored normals survive, and frame 0 is the
-//! source exactly. A vertex that no triangle gives a normal to gets +Z in the
-//! base and keeps its base normal in every frame.
+//! are carried along by each vertex's local rotation instead: the rotation
+//! that best maps its edges to the frame's (and its computed normal to the
+//! frame's computed normal), found by polar decomposition. Authored normals
+//! survive, a rigid motion turns them exactly, and frame 0 is the source
+//! exactly. A vertex that no triangle gives a normal to gets +Z in the base and
+//! keeps its base normal in every frame.
 class ShadingModel {
  public:
   ShadingModel(const MeshFile& source, const OutputLayout& layout);
@@ -44,9 +47,15 @@ class ShadingModel {
   Shading frame(const std::vector<Vec3>& output_positions) const;
 
  private:
+  //! The rotation of each output vertex's neighbourhood from the source.
+  std::vector<Eigen::Matrix3d> local_rotations(const std::vector<Vec3>& positions,
+                                               const std::vector<Vec3>& normals) const;
+
   std::vector<Triangle> triangles_;
-  std::vector<Vec3> computed_base_;  //!< area-weighted normals of the source
-  bool source_normals_ = false;      //!< base_.normals are the source's own
+  std::vector<std::vector<int>> neighbours_;  //!< per output vertex, in its triangles
+  std::vector<Vec3> base_positions_;          //!< the source in the output layout
+  std::vector<Vec3> computed_base_;           //!< area-weighted normals of the source
+  bool source_normals_ = false;               //!< base_.normals are the source's own
   Shading base_;
 };
 

@@ -10,10 +10,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -22,6 +24,10 @@
 #include "errors.h"
 #include "gltf_accessor.h"
 #include "gltf_validator.h"
+#include "mesh_io.h"
+#include "source_asset.h"
+#include "test_meshes.h"
+#include "textured_gltf.h"
 
 namespace shellmorph {
 namespace {
@@ -582,6 +588,12 @@ TEST(GltfWriter, Accepts256TargetsAndRefusesMore) {
   EXPECT_EQ(dir.files(), std::vector<std::string>{"max.glb"});
 }
 
+std::string target_name_for_test(int frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "frame_%04d", frame);
+  return name;
+}
+
 // ---------------------------------------------------------------------------
 // Refusals: each throws OutputError and writes nothing.
 
@@ -663,6 +675,344 @@ TEST(GltfWriter, UnwritablePathIsAnOutputErrorAndLeavesNothing) {
   expect_output_error([&] { write_gltf_animation(dir / "plain/x.gltf", source, frames, {}); },
                       dir / "plain/x.gltf: cannot write (Not a directory)");
   EXPECT_EQ(dir.files(), std::vector<std::string>{"plain"});
+}
+
+// ---------------------------------------------------------------------------
+// What a glTF source brings survives the round trip.
+
+//! Every value of the accessor, decoded (normalized integers as floats).
+std::vector<double> values_of(const tinygltf::Model& model, int index) {
+  return decode_accessor(model, index, "test");
+}
+
+//! An affine animation of a keyframe file's welded mesh.
+Frames affine_frames(const MeshFile& file, int n) { return affine_frames(file.mesh, n); }
+
+struct RoundTrip {
+  tinygltf::Model source;
+  tinygltf::Model output;
+  std::string output_path;
+};
+
+RoundTrip round_trip(const std::string& source_name, const std::string& output_name,
+                     const TexturedBoxOptions& options, const ScratchDir& dir) {
+  RoundTrip trip;
+  const std::string source_path = write_textured_box(source_name, options);
+  const MeshFile source = read_mesh(source_path);
+  trip.output_path = dir / output_name;
+  write_gltf_animation(trip.output_path, source, affine_frames(source, kFrames), options_at(kFps));
+  trip.source = load(source_path);
+  trip.output = load(trip.output_path);
+  return trip;
+}
+
+TEST(GltfWriterSource, AttributesMaterialTexturesAndNodesSurvive) {
+  for (const std::string source_name : {"textured.gltf", "textured.glb"}) {
+    for (const std::string output_name : {"out.glb", "out.gltf"}) {
+      SCOPED_TRACE(source_name + " -> " + output_name);
+      ScratchDir dir;
+      const RoundTrip trip = round_trip(source_name, output_name, {}, dir);
+      const tinygltf::Primitive& in = trip.source.meshes.at(0).primitives.at(0);
+      const tinygltf::Primitive& out = the_primitive(trip.output);
+
+      std::vector<std::string> names;
+      for (const auto& attribute : out.attributes) names.push_back(attribute.first);
+      EXPECT_EQ(names, (std::vector<std::string>{"COLOR_0", "NORMAL", "POSITION", "TANGENT",
+                                                 "TEXCOORD_0", "TEXCOORD_1"}));
+      for (const std::string name : {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0", "TEXCOORD_1"}) {
+        EXPECT_EQ(values_of(trip.output, out.attributes.at(name)),
+                  values_of(trip.source, in.attributes.at(name)))
+            << name;
+      }
+      // Normalized bytes come back as the floats they stand for.
+      const std::vector<double> colors = values_of(trip.output, out.attributes.at("COLOR_0"));
+      const std::vector<double> source_colors = values_of(trip.source, in.attributes.at("COLOR_0"));
+      ASSERT_EQ(colors.size(), source_colors.size());
+      for (size_t i = 0; i < colors.size(); ++i) {
+        EXPECT_EQ(colors[i], static_cast<float>(source_colors[i])) << "component " << i;
+      }
+
+      EXPECT_EQ(out.material, 0);
+      ASSERT_EQ(trip.output.materials.size(), 1u);
+      EXPECT_TRUE(trip.output.materials[0] == trip.source.materials[0]);
+      EXPECT_TRUE(trip.output.textures == trip.source.textures);
+      EXPECT_TRUE(trip.output.samplers == trip.source.samplers);
+      ASSERT_EQ(trip.output.images.size(), 1u);
+      const tinygltf::Image& image = trip.output.images[0];
+      EXPECT_EQ(image.name, "swatch");
+      EXPECT_EQ(image.mimeType, "image/png");
+      EXPECT_EQ(image.uri, "");
+      ASSERT_GE(image.bufferView, 0);
+      const tinygltf::BufferView& view = trip.output.bufferViews.at(image.bufferView);
+      EXPECT_EQ(
+          std::string(trip.output.buffers[0].data.begin() + view.byteOffset,
+                      trip.output.buffers[0].data.begin() + view.byteOffset + view.byteLength),
+          textured_box_png());
+      // Only the extensions the kept objects use.
+      EXPECT_EQ(trip.output.extensionsUsed, std::vector<std::string>{"KHR_texture_transform"});
+
+      ASSERT_EQ(trip.output.nodes.size(), 2u);
+      EXPECT_EQ(trip.output.nodes[0].name, "root");
+      EXPECT_EQ(trip.output.nodes[0].translation, (std::vector<double>{1, 2, 3}));
+      EXPECT_EQ(trip.output.nodes[0].children, std::vector<int>{1});
+      EXPECT_EQ(trip.output.nodes[1].name, "box");
+      EXPECT_EQ(trip.output.nodes[1].rotation, trip.source.nodes[1].rotation);
+      EXPECT_EQ(trip.output.nodes[1].scale, (std::vector<double>{2, 2, 2}));
+      EXPECT_EQ(trip.output.nodes[1].mesh, 0);
+      EXPECT_EQ(trip.output.meshes[0].name, "box");
+      EXPECT_EQ(trip.output.animations.at(0).channels.at(0).target_node, 1);
+      EXPECT_TRUE(passes_gltf_validator(trip.output_path));
+    }
+  }
+}
+
+TEST(GltfWriterSource, ExternalImageIsEmbeddedAndMatrixNodeKept) {
+  ScratchDir dir;
+  TexturedBoxOptions options;
+  options.external_image = true;
+  options.matrix = true;
+  const RoundTrip trip = round_trip("external.gltf", "out.glb", options, dir);
+  ASSERT_EQ(trip.output.images.size(), 1u);
+  ASSERT_GE(trip.output.images[0].bufferView, 0);
+  EXPECT_EQ(trip.output.images[0].uri, "");
+  EXPECT_EQ(trip.output.images[0].mimeType, "image/png");  // told by its signature
+  EXPECT_EQ(trip.output.nodes.at(1).matrix, trip.source.nodes.at(1).matrix);
+  EXPECT_TRUE(trip.output.nodes.at(1).rotation.empty());
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"out.glb"});  // one file, no image beside it
+  EXPECT_TRUE(passes_gltf_validator(trip.output_path));
+}
+
+TEST(GltfWriterSource, HardEdgesStayHardAndTangentsFollowTheNormals) {
+  ScratchDir dir;
+  const RoundTrip trip = round_trip("hard.glb", "out.glb", {}, dir);
+  const tinygltf::Primitive& out = the_primitive(trip.output);
+  const auto base_normals = vec3s_of(trip.output, out.attributes.at("NORMAL"));
+  const std::vector<double> tangents = values_of(trip.output, out.attributes.at("TANGENT"));
+  for (int k = 1; k < kFrames; ++k) {
+    const Eigen::Matrix3d normal_map = frame_transform(k, kFrames).linear().inverse().transpose();
+    const auto normal_delta = vec3s_of(trip.output, out.targets.at(k - 1).at("NORMAL"));
+    const auto tangent_delta = vec3s_of(trip.output, out.targets.at(k - 1).at("TANGENT"));
+    for (size_t v = 0; v < base_normals.size(); ++v) {
+      // Each of the 24 vertices keeps its own face's normal, moved by the frame.
+      const Vec3 expected = (normal_map * base_normals[v].cast<double>()).normalized();
+      const Vec3 normal = (base_normals[v] + normal_delta[v]).cast<double>();
+      EXPECT_LT((normal - expected).norm(), 1e-6) << "frame " << k << " vertex " << v;
+      const Vec3 tangent = Vec3(tangents[4 * v], tangents[4 * v + 1], tangents[4 * v + 2]) +
+                           tangent_delta[v].cast<double>();
+      EXPECT_NEAR(tangent.norm(), 1.0, 1e-6);
+      EXPECT_NEAR(tangent.dot(normal), 0.0, 1e-6);
+    }
+  }
+  EXPECT_TRUE(passes_gltf_validator(trip.output_path));
+}
+
+TEST(GltfWriterSource, AuthoredNormalsAreCarriedByTheMotion) {
+  // Smooth normals on a welded box, pointing away from its center: not what
+  // the area-weighted normals would be. A rotation must rotate them.
+  MeshFile source = box_file();
+  auto asset = std::make_shared<SourceAsset>();
+  VertexAttribute normal{3, {}};
+  for (const Vec3& p : source.file_positions) {
+    const Vec3 n = (p - Vec3(0.5, 0.5, 0.5)).normalized();
+    for (int axis = 0; axis < 3; ++axis) normal.values.push_back(static_cast<float>(n[axis]));
+  }
+  asset->attributes["NORMAL"] = normal;
+  source.asset = asset;
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  Frames frames = {source.mesh.positions, {}};
+  for (const Vec3& p : source.mesh.positions) frames[1].push_back(turn * p);
+
+  ScratchDir dir;
+  write_gltf_animation(dir / "smooth.glb", source, frames, options_at(kFps));
+  const tinygltf::Model model = load(dir / "smooth.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  const auto base = vec3s_of(model, primitive.attributes.at("NORMAL"));
+  const auto delta = vec3s_of(model, primitive.targets.at(0).at("NORMAL"));
+  for (size_t v = 0; v < base.size(); ++v) {
+    EXPECT_EQ(base[v], Eigen::Map<const Eigen::Vector3f>(&normal.values[3 * v])) << "vertex " << v;
+    const Vec3 expected = turn * base[v].cast<double>();
+    EXPECT_LT(((base[v] + delta[v]).cast<double>() - expected).norm(), 1e-6) << "vertex " << v;
+  }
+  EXPECT_TRUE(passes_gltf_validator(dir / "smooth.glb"));
+}
+
+TEST(GltfWriterSource, ObjCornersWithDifferentUvsAreSplit) {
+  // A unit square of two triangles whose UVs are cut along the diagonal:
+  // vertices 0 and 2 (0-based) have two UVs each.
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0.5 0.5\nvt 0.25 0.75\nvt 0 1\n"
+      "f 1/1 2/2 3/3\nf 1/4 3/5 4/6\n";
+  const MeshFile source = read_mesh(write_temp_file("cut.obj", obj));
+  ASSERT_EQ(source.file_positions.size(), 4u);  // pins still count `v` lines
+  ScratchDir dir;
+  Frames frames = {source.mesh.positions, source.mesh.positions};
+  for (Vec3& p : frames[1]) p.z() = 0.5 * p.x();
+  write_gltf_animation(dir / "cut.gltf", source, frames, options_at(kFps));
+  const tinygltf::Model model = load(dir / "cut.gltf");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  // Output vertices by file vertex, then by first use; v flipped to glTF's origin.
+  EXPECT_EQ(values_of(model, primitive.attributes.at("TEXCOORD_0")),
+            (std::vector<double>{0, 1, 0.5, 0.5, 1, 1, 1, 0, 0.25, 0.25, 0, 0}));
+  EXPECT_EQ(values_of(model, primitive.indices), (std::vector<double>{0, 2, 3, 1, 4, 5}));
+  const auto positions = vec3s_of(model, primitive.attributes.at("POSITION"));
+  ASSERT_EQ(positions.size(), 6u);
+  EXPECT_EQ(positions[0], positions[1]);  // vertex 0's two corners
+  EXPECT_EQ(positions[3], positions[4]);  // vertex 2's
+  // Both copies move together: the targets follow the file vertex.
+  const auto delta = vec3s_of(model, primitive.targets.at(0).at("POSITION"));
+  EXPECT_EQ(delta[3], delta[4]);
+  EXPECT_TRUE(passes_gltf_validator(dir / "cut.gltf"));
+}
+
+// ---------------------------------------------------------------------------
+// Sparse targets.
+
+//! The box, whose x = 0 face (vertices 0, 2, 4, 6) does not move.
+Frames pinned_frames(const MeshFile& source, int n) {
+  Frames frames = affine_frames(source, n);
+  for (Frames::value_type& frame : frames) {
+    for (int v = 0; v < 8; v += 2) frame[v] = source.mesh.positions[v];
+  }
+  return frames;
+}
+
+TEST(GltfWriterSparse, PinnedVerticesMakeTargetsSparseWithExactValues) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  const Frames frames = pinned_frames(source, kFrames);
+  write_gltf_animation(dir / "pinned.glb", source, frames, options_at(kFps));
+  const tinygltf::Model model = load(dir / "pinned.glb");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  for (int k = 1; k < kFrames; ++k) {
+    const int index = primitive.targets.at(k - 1).at("POSITION");
+    const tinygltf::Accessor& accessor = model.accessors.at(index);
+    ASSERT_TRUE(accessor.sparse.isSparse) << "frame " << k;
+    EXPECT_EQ(accessor.bufferView, -1);
+    EXPECT_EQ(accessor.sparse.count, 4);
+    EXPECT_EQ(accessor.sparse.indices.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE);
+    const auto delta = vec3s_of(model, index);
+    for (int v = 0; v < 8; ++v) {
+      const Vec3 expected = frames[k][v] - source.file_positions[v];
+      EXPECT_LT((delta[v].cast<double>() - expected).norm(), 1e-7)
+          << "frame " << k << " vertex " << v;
+      if (v % 2 == 0) EXPECT_EQ(delta[v], Eigen::Vector3f::Zero());
+    }
+  }
+  EXPECT_TRUE(passes_gltf_validator(dir / "pinned.glb"));
+}
+
+TEST(GltfWriterSparse, DenseWhenSparseWouldNotBeSmallerAndNoDataWhenNothingMoves) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  Frames frames = affine_frames(source, 3);
+  frames[1] = source.mesh.positions;  // frame 1 is the base: all deltas zero
+  write_gltf_animation(dir / "box.gltf", source, frames, options_at(kFps));
+  const tinygltf::Model model = load(dir / "box.gltf");
+  const tinygltf::Primitive& primitive = the_primitive(model);
+  const tinygltf::Accessor& still = model.accessors.at(primitive.targets.at(0).at("POSITION"));
+  EXPECT_EQ(still.bufferView, -1);
+  EXPECT_FALSE(still.sparse.isSparse);
+  EXPECT_EQ(still.minValues, (std::vector<double>{0, 0, 0}));
+  EXPECT_EQ(vec3s_of(model, primitive.targets.at(0).at("POSITION")),
+            std::vector<Eigen::Vector3f>(8, Eigen::Vector3f::Zero()));
+  const tinygltf::Accessor& moving = model.accessors.at(primitive.targets.at(1).at("POSITION"));
+  EXPECT_FALSE(moving.sparse.isSparse);  // vertex 0 stays, but 7 of 8 move
+  EXPECT_GE(moving.bufferView, 0);
+  EXPECT_TRUE(passes_gltf_validator(dir / "box.gltf"));
+}
+
+// ---------------------------------------------------------------------------
+// Deterministic bytes.
+
+//! The JSON chunk of a .glb, without its padding.
+std::string glb_json(const std::string& bytes) {
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  std::string json = bytes.substr(20, length);
+  while (!json.empty() && json.back() == ' ') json.pop_back();
+  return json;
+}
+
+TEST(GltfWriterDeterminism, GlbHoldsTheGltfJsonWithoutTheBufferUri) {
+  ScratchDir dir;
+  const MeshFile source = read_mesh(write_textured_box("determinism.gltf"));
+  const Frames frames = affine_frames(source, kFrames);
+  write_gltf_animation(dir / "a.glb", source, frames, options_at(kFps));
+  write_gltf_animation(dir / "a.gltf", source, frames, options_at(kFps));
+  std::string gltf = read_all(dir / "a.gltf");
+  const std::string uri = ",\n      \"uri\": \"data:application/octet-stream;base64,";
+  const size_t begin = gltf.find(uri);
+  ASSERT_NE(begin, std::string::npos);
+  gltf.erase(begin, gltf.find('"', begin + uri.size()) + 1 - begin);
+  EXPECT_TRUE(glb_json(read_all(dir / "a.glb")) == gltf) << "the JSON parts differ";
+  // Nothing that is not a number in JSON.
+  for (const std::string bad : {"nan", "inf", "null"}) {
+    EXPECT_EQ(gltf.find(bad), std::string::npos) << bad;
+  }
+}
+
+TEST(GltfWriterDeterminism, SameInputsSameBytesWithEverySourceFeature) {
+  for (const std::string extension : {".glb", ".gltf"}) {
+    SCOPED_TRACE(extension);
+    ScratchDir dir;
+    const std::string source_path = write_textured_box("again.gltf");
+    const MeshFile first_read = read_mesh(source_path);
+    const MeshFile second_read = read_mesh(source_path);
+    write_gltf_animation(dir / ("first" + extension), first_read,
+                         pinned_frames(first_read, kFrames), options_at(kFps));
+    write_gltf_animation(dir / ("second" + extension), second_read,
+                         pinned_frames(second_read, kFrames), options_at(kFps));
+    EXPECT_TRUE(read_all(dir / ("first" + extension)) == read_all(dir / ("second" + extension)));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// More frames than one file may hold.
+
+TEST(GltfWriterParts, PartPathsNumberTheFiles) {
+  EXPECT_EQ(part_paths("out/anim.glb", 2),
+            (std::vector<std::string>{"out/anim_part001.glb", "out/anim_part002.glb"}));
+  EXPECT_EQ(part_paths("a.b/c", 1), std::vector<std::string>{"a.b/c_part001"});
+}
+
+TEST(GltfWriterParts, ALongAnimationIsSplitIntoPlayableParts) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  const Frames frames = affine_frames(source, 301);  // 300 targets
+  const std::vector<std::string> written =
+      write_gltf_animation_parts(dir / "long.glb", source, frames, options_at(kFps), 128);
+  EXPECT_EQ(written, part_paths(dir / "long.glb", 3));
+  EXPECT_EQ(dir.files(),
+            (std::vector<std::string>{"long_part001.glb", "long_part002.glb", "long_part003.glb"}));
+  const int expected_targets[] = {128, 128, 44};
+  for (int p = 0; p < 3; ++p) {
+    SCOPED_TRACE(written[p]);
+    const tinygltf::Model model = load(written[p]);
+    const tinygltf::Primitive& primitive = the_primitive(model);
+    ASSERT_EQ(primitive.targets.size(), static_cast<size_t>(expected_targets[p]));
+    const tinygltf::Value& names = model.meshes[0].extras.Get("targetNames");
+    EXPECT_EQ(names.Get(0).Get<std::string>(), target_name_for_test(128 * p + 1));
+    // The base is the part's first frame; its first target the next frame.
+    const auto base = vec3s_of(model, primitive.attributes.at("POSITION"));
+    const auto delta = vec3s_of(model, primitive.targets[0].at("POSITION"));
+    for (int v = 0; v < 8; ++v) {
+      EXPECT_LT((base[v].cast<double>() - frames[128 * p][v]).norm(), 1e-6);
+      EXPECT_LT(((base[v] + delta[v]).cast<double>() - frames[128 * p + 1][v]).norm(), 1e-6);
+    }
+    EXPECT_EQ(floats_of(model, model.animations[0].samplers[0].input).front(), 0.0f);
+    EXPECT_TRUE(passes_gltf_validator(written[p]));
+  }
+}
+
+TEST(GltfWriterParts, RefusesTargetsPerPartOutOfRange) {
+  ScratchDir dir;
+  const MeshFile source = box_file();
+  expect_output_error(
+      [&] { write_gltf_animation_parts(dir / "x.glb", source, affine_frames(source, 3), {}, 257); },
+      "257 morph targets per file (expected 1 to 256)", false);
+  EXPECT_TRUE(dir.files().empty());
 }
 
 }  // namespace
