@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "errors.h"
+#include "source_asset.h"
 #include "test_meshes.h"
+#include "textured_gltf.h"
 #include "validation.h"
 
 namespace shellmorph {
@@ -526,6 +528,182 @@ TEST(MeshIoGltf, NonFinitePositionNamesVertex) {
   const std::string path = write_gltf("inf.gltf", gltf_model(box.positions, box.indices, {}));
   expect_error_containing<InputError>(
       [&] { read_mesh(path); }, {path + ": vertex 5 has a non-finite coordinate (1, 0, inf)"});
+}
+
+// ---------------------------------------------------------------------------
+// What a glTF file carries beyond positions, kept for the output.
+
+TEST(MeshIoGltfAsset, AttributesMaterialImagesAndNodesAreKept) {
+  const MeshFile file = read_mesh(write_textured_box("asset.gltf"));
+  ASSERT_NE(file.asset, nullptr);
+  const SourceAsset& asset = *file.asset;
+  std::vector<std::string> names;
+  for (const auto& [name, attribute] : asset.attributes) {
+    names.push_back(name + "/" + std::to_string(attribute.components));
+    EXPECT_EQ(attribute.values.size(), 24u * attribute.components) << name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"COLOR_0/4", "NORMAL/3", "TANGENT/4", "TEXCOORD_0/2",
+                                             "TEXCOORD_1/2"}));
+  // Vertex 4 is side 1's first corner: normalized bytes (40, 0, 200, 255).
+  const std::vector<float>& color = asset.attributes.at("COLOR_0").values;
+  EXPECT_EQ(std::vector<float>(color.begin() + 16, color.begin() + 20),
+            (std::vector<float>{40 / 255.0f, 0, 200 / 255.0f, 1}));
+  EXPECT_TRUE(asset.file_vertex.empty());  // glTF: the file's own layout
+  EXPECT_EQ(asset.mesh_name, "box");
+  EXPECT_EQ(asset.material, 0);
+  ASSERT_EQ(asset.materials.materials.size(), 1u);
+  EXPECT_EQ(asset.materials.materials[0].name, "painted");
+  ASSERT_EQ(asset.materials.images.size(), 1u);
+  const std::vector<unsigned char>& bytes = asset.materials.images[0].image;
+  EXPECT_EQ(std::string(bytes.begin(), bytes.end()), textured_box_png());
+  EXPECT_EQ(asset.materials.extensionsUsed, std::vector<std::string>{"KHR_texture_transform"});
+  ASSERT_EQ(asset.node_path.size(), 2u);
+  EXPECT_EQ(asset.node_path[0].name, "root");
+  EXPECT_EQ(asset.node_path[1].name, "box");
+  EXPECT_TRUE(asset.node_path[1].children.empty());
+  EXPECT_EQ(asset.node_path[1].mesh, -1);  // the writer decides what it draws
+  EXPECT_TRUE(asset.dropped.empty());
+  EXPECT_EQ(unkept_warning(file), "");
+}
+
+TEST(MeshIoGltfAsset, ExternalImageIsReadAndRecognized) {
+  TexturedBoxOptions options;
+  options.external_image = true;
+  const MeshFile file = read_mesh(write_textured_box("external.glb", options));
+  const tinygltf::Image& image = file.asset->materials.images.at(0);
+  EXPECT_EQ(std::string(image.image.begin(), image.image.end()), textured_box_png());
+  EXPECT_EQ(image.mimeType, "image/png");
+}
+
+TEST(MeshIoGltfAsset, WhatTheOutputCannotCarryIsListed) {
+  TexturedBoxOptions options;
+  options.joints = true;
+  const MeshFile file = read_mesh(write_textured_box("skinned.gltf", options));
+  EXPECT_EQ(file.asset->dropped, (std::vector<std::string>{"JOINTS_0", "WEIGHTS_0"}));
+  EXPECT_EQ(unkept_warning(file),
+            "warning: " + file.path + ": not kept in the output: JOINTS_0, WEIGHTS_0");
+}
+
+TEST(MeshIoGltfSelection, SeveralMeshesNeedAChoiceAndTheErrorListsThem) {
+  TexturedBoxOptions options;
+  options.extra_meshes = 1;
+  const std::string path = write_textured_box("two_meshes.gltf", options);
+  const std::string listing =
+      "mesh 0 \"box\" (1 primitive: 0 TRIANGLES 24 vertices); "
+      "mesh 1 \"box1\" (1 primitive: 0 TRIANGLES 24 vertices)";
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path); },
+      {path + ": 2 meshes (expected one, or --mesh NAME or INDEX to choose): " + listing});
+  MeshSelection by_name;
+  by_name.mesh = "box1";
+  EXPECT_EQ(read_mesh(path, by_name).asset->mesh_name, "box1");
+  MeshSelection by_index;
+  by_index.mesh = "1";
+  EXPECT_EQ(read_mesh(path, by_index).asset->mesh_name, "box1");
+  MeshSelection missing;
+  missing.mesh = "lid";
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path, missing); },
+      {path + ": no mesh named or numbered 'lid' (expected one of: " + listing + ")"});
+}
+
+TEST(MeshIoGltfSelection, SeveralTrianglePrimitivesNeedAChoice) {
+  TexturedBoxOptions options;
+  options.extra_primitives = 1;
+  const std::string path = write_textured_box("two_primitives.glb", options);
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path); },
+      {path + ": mesh 0 has 2 TRIANGLES primitives (expected one, or --primitive N to choose): " +
+       "mesh 0 \"box\" (2 primitives: 0 TRIANGLES 24 vertices, 1 TRIANGLES 24 vertices)"});
+  MeshSelection second;
+  second.primitive = 1;
+  EXPECT_EQ(read_mesh(path, second).file_positions.size(), 24u);
+  MeshSelection third;
+  third.primitive = 2;
+  expect_error_containing<InputError>([&] { read_mesh(path, third); },
+                                      {path + ": mesh 0 has no primitive 2 (expected one of: "});
+}
+
+TEST(MeshIoGltfSelection, AChosenPrimitiveMustDrawTriangles) {
+  GltfOptions options;
+  options.mode = TINYGLTF_MODE_POINTS;
+  const std::string path = write_box_gltf("points_chosen.gltf", options);
+  MeshSelection first;
+  first.primitive = 0;
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path, first); },
+      {path + ": mesh 0 primitive 0 draws POINTS (expected TRIANGLES, mode 4)"});
+}
+
+TEST(MeshIoGltfSelection, OtherFormatsIgnoreTheSelection) {
+  MeshSelection selection;
+  selection.mesh = "body";
+  selection.primitive = 3;
+  EXPECT_EQ(read_mesh(write_temp_file("plain.obj", box_obj()), selection).mesh.vertex_count(), 8);
+}
+
+// ---------------------------------------------------------------------------
+// OBJ texture coordinates and normals per corner.
+
+const std::string kCutSquare =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0.5 0.5\nvt 0.25 0.75\nvt 0 1\n"
+    "f 1/1 2/2 3/3\nf 1/4 3/5 4/6\n";
+
+TEST(MeshIoObjCorners, CornersWithDifferentUvsSplitTheOutputLayoutOnly) {
+  const MeshFile file = read_mesh(write_temp_file("cut.obj", kCutSquare));
+  EXPECT_EQ(file.file_positions.size(), 4u);
+  EXPECT_EQ(file.file_triangles, (std::vector<Triangle>{{0, 1, 2}, {0, 2, 3}}));
+  ASSERT_NE(file.asset, nullptr);
+  EXPECT_EQ(file.asset->file_vertex, (std::vector<int>{0, 0, 1, 2, 2, 3}));
+  EXPECT_EQ(file.asset->triangles, (std::vector<Triangle>{{0, 2, 3}, {1, 4, 5}}));
+  EXPECT_EQ(file.asset->attributes.count("NORMAL"), 0u);
+  EXPECT_EQ(file.asset->attributes.at("TEXCOORD_0").values,
+            (std::vector<float>{0, 1, 0.5, 0.5, 1, 1, 1, 0, 0.25, 0.25, 0, 0}));
+}
+
+TEST(MeshIoObjCorners, AgreeingCornersKeepTheFileLayout) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvt 0 0\nvt 1 0\nvt 0 1\n"
+      "f 1/1/1 2/2/1 3/3/1\n";
+  const MeshFile file = read_mesh(write_temp_file("agree.obj", obj));
+  ASSERT_NE(file.asset, nullptr);
+  EXPECT_TRUE(file.asset->file_vertex.empty());
+  EXPECT_EQ(file.asset->attributes.at("NORMAL").values,
+            (std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}));  // normalized
+  EXPECT_EQ(file.asset->attributes.at("TEXCOORD_0").values, (std::vector<float>{0, 1, 1, 1, 0, 0}));
+}
+
+TEST(MeshIoObjCorners, QuadCornersAreTriangulatedLikeTheFaces) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 -1\n"
+      "f 1//1 2//1 3//1 4//1\nf 1//2 4//2 3//2\n";
+  const MeshFile file = read_mesh(write_temp_file("quad.obj", obj));
+  EXPECT_EQ(file.file_triangles, (std::vector<Triangle>{{0, 1, 2}, {0, 2, 3}, {0, 3, 2}}));
+  EXPECT_EQ(file.asset->file_vertex, (std::vector<int>{0, 0, 1, 2, 2, 3, 3}));
+  EXPECT_EQ(file.asset->triangles, (std::vector<Triangle>{{0, 2, 3}, {0, 3, 5}, {1, 6, 4}}));
+}
+
+TEST(MeshIoObjCorners, UvsOnSomeCornersOnlyAreNotKept) {
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nmtllib box.mtl\nf 1/1 2 3\n";
+  const MeshFile file = read_mesh(write_temp_file("partial.obj", obj));
+  ASSERT_NE(file.asset, nullptr);
+  EXPECT_TRUE(file.asset->attributes.empty());
+  EXPECT_EQ(file.asset->dropped, (std::vector<std::string>{"OBJ materials (mtllib/usemtl)",
+                                                           "vt (not on every face corner)"}));
+}
+
+TEST(MeshIoObjCorners, BadTextureReferenceNamesLineAndCorner) {
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/9\n";
+  const std::string path = write_temp_file("bad_vt.obj", obj);
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path); },
+      {path + ":5: '3/9' refers to texture coordinate 8, which does not exist (expected a number "
+              "below 1, counted from 0)"});
+}
+
+TEST(MeshIoObjCorners, PlainObjHasNoAsset) {
+  EXPECT_EQ(read_mesh(write_temp_file("plain_box.obj", box_obj())).asset, nullptr);
 }
 
 }  // namespace
