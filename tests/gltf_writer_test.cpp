@@ -951,6 +951,8 @@ TEST(GltfWriterDeterminism, GlbHoldsTheGltfJsonWithoutTheBufferUri) {
   for (const std::string bad : {"nan", "inf", "null"}) {
     EXPECT_EQ(gltf.find(bad), std::string::npos) << bad;
   }
+  EXPECT_TRUE(passes_gltf_validator(dir / "a.glb"));
+  EXPECT_TRUE(passes_gltf_validator(dir / "a.gltf"));
 }
 
 TEST(GltfWriterDeterminism, SameInputsSameBytesWithEverySourceFeature) {
@@ -965,6 +967,7 @@ TEST(GltfWriterDeterminism, SameInputsSameBytesWithEverySourceFeature) {
     write_gltf_animation(dir / ("second" + extension), second_read,
                          pinned_frames(second_read, kFrames), options_at(kFps));
     EXPECT_TRUE(read_all(dir / ("first" + extension)) == read_all(dir / ("second" + extension)));
+    EXPECT_TRUE(passes_gltf_validator(dir / ("first" + extension)));
   }
 }
 
