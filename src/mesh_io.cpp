@@ -684,15 +684,55 @@ void check_off_text(const std::string& path) {
   }
 }
 
-//! OpenMesh's PLY reader loops forever on a header without "end_header"
-//! (a file cut inside its header), so the header is checked first.
+//! One line of a PLY header, checked: OpenMesh's reader writes through a
+//! null pointer on a property before any element, and allocates whatever an
+//! element count says.
+void check_ply_header_line(const std::string& path, int line,
+                           const std::vector<std::string_view>& words, std::size_t data_bytes,
+                           bool& in_element) {
+  const std::string_view key = words[0];
+  const auto fail = [&](const std::string& what) {
+    throw InputError(line_of(path, line) + ": " + what);
+  };
+  if (key == "format" || key == "comment" || key == "obj_info") return;
+  if (key == "property") {
+    if (!in_element) fail("property before any element (expected 'element NAME COUNT' first)");
+    return;
+  }
+  if (key != "element") {
+    fail("'" + std::string(key.substr(0, 40)) +
+         "' is not a PLY header keyword (expected element, property, comment or end_header)");
+  }
+  long long count = 0;
+  if (words.size() != 3 || !parse_whole(words[2], count) || count < 0)
+    fail("malformed element line (expected 'element NAME COUNT')");
+  if (static_cast<unsigned long long>(count) > data_bytes) {
+    fail("element " + std::string(words[1]) + " announces " + std::to_string(count) +
+         " entries, the file has " + std::to_string(data_bytes) +
+         " bytes after its header (expected at least one byte per entry; cut short?)");
+  }
+  in_element = true;
+}
+
+//! OpenMesh's PLY reader trusts its header: without "end_header" (a file cut
+//! inside its header) it loops forever. So the header is checked first.
 void check_ply_header(const std::string& path) {
   const std::string bytes = read_whole_file(path);
   if (bytes.compare(0, 3, "ply") != 0) return;  // not PLY at all: OpenMesh says so
-  if (bytes.find("\nend_header") == std::string::npos) {
-    throw InputError(path + ": the PLY header has no 'end_header' line (expected a complete "
+  const std::size_t end = bytes.find("\nend_header");
+  if (end == std::string::npos) {
+    throw InputError(path +
+                     ": the PLY header has no 'end_header' line (expected a complete "
                      "header; the file may be cut short)");
   }
+  const std::size_t data_start = bytes.find('\n', end + 1);
+  const std::size_t data_bytes =
+      data_start == std::string::npos ? 0 : bytes.size() - data_start - 1;
+  bool in_element = false;
+  for_each_line(bytes.substr(0, end), [&](int line, const std::vector<std::string_view>& words) {
+    if (line > 1 && !words.empty())
+      check_ply_header_line(path, line, words, data_bytes, in_element);
+  });
 }
 
 RawMesh read_with_openmesh(const std::string& path, const std::string& extension) {
