@@ -142,6 +142,8 @@ FILES = {
     "cut.ply": ply_ascii()[:ply_ascii().index("end_header") + 40],
     "cut_binary.ply": ply_binary()[:-30],
     "cut_header.ply": ply_ascii()[:ply_ascii().index("element face")],
+    "bad_header.ply": ply_ascii().replace("element vertex", "elemnt vertex"),
+    "huge_count.ply": ply_ascii().replace("element face 6", "element face 4000000000"),
     "cut.stl": stl_ascii()[:300],
     "cut_binary.stl": stl_binary()[:-20],
     "cut.glb": glb()[:400],
