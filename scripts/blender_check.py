@@ -49,6 +49,22 @@ mesh = obj.data
 say("object %r: %d vertices, %d faces, %d UV layers, %d materials" %
     (obj.name, len(mesh.vertices), len(mesh.polygons), len(mesh.uv_layers), len(mesh.materials)))
 
+primitive = document["meshes"][0]["primitives"][0]
+uv_sets = sum(1 for name in primitive["attributes"] if name.startswith("TEXCOORD_"))
+require(len(mesh.uv_layers) == uv_sets, "one UV layer per TEXCOORD_n (%d)" % uv_sets)
+if "material" in primitive:
+    source = document["materials"][primitive["material"]]
+    require(len(mesh.materials) == 1 and mesh.materials[0].name == source.get("name", mesh.materials[0].name),
+            "the material %r" % source.get("name"))
+    images = [n.image for n in mesh.materials[0].node_tree.nodes if n.type == "TEX_IMAGE" and n.image]
+    say("material %r with %d image texture(s) %s" %
+        (mesh.materials[0].name, len(images), [(i.name, tuple(i.size)) for i in images]))
+    require(len(images) == len(document.get("images", [])), "every image became a texture")
+if "COLOR_0" in primitive["attributes"]:
+    layers = getattr(mesh, "color_attributes", None) or mesh.vertex_colors
+    require(len(layers) >= 1, "COLOR_0 became a color attribute")
+    say("color attributes: %s" % [layer.name for layer in layers])
+
 keys = mesh.shape_keys
 require(keys is not None, "the mesh has shape keys")
 blocks = list(keys.key_blocks)

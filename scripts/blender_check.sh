@@ -6,9 +6,11 @@
 #
 #   scripts/blender_check.sh [FILE.glb|FILE.gltf]...
 #
-# Without files it writes two from the samples with build/shellmorph (or
-# $SHELLMORPH): the tube bending by 90 degrees in 9 frames (.glb) and the box
-# being pulled in 5 frames (.gltf, with sparse targets for the pinned face).
+# Without files it writes three with build/shellmorph (or $SHELLMORPH): the
+# sample tube bending by 90 degrees in 9 frames (.glb), the sample box being
+# pulled in 5 frames (.gltf, sparse targets for the pinned face), and the
+# textured box of tests/golden being stretched (.glb: UVs, vertex colors,
+# material, embedded PNG, node transforms).
 # Installs blender and python3-numpy with apt-get when blender is missing
 # (root, or sudo). Not part of the test suite: Blender is a large package and
 # takes seconds to start.
@@ -34,7 +36,10 @@ if [[ ${#files[@]} -eq 0 ]]; then
     --pins "$samples/tube_pins.txt" --frames 9 -o "$work/tube_bent90.glb"
   "$shellmorph" interpolate "$samples/box.obj" "$samples/box_pulled.obj" \
     --pins "$samples/box_pins.txt" --frames 5 -o "$work/box_pulled.gltf"
-  files=("$work/tube_bent90.glb" "$work/box_pulled.gltf")
+  golden=$here/tests/golden
+  "$shellmorph" interpolate "$golden/textured_box.gltf" "$golden/textured_box_stretched.gltf" \
+    --pins "$golden/textured_box_pins.txt" --frames 5 -o "$work/textured_box.glb"
+  files=("$work/tube_bent90.glb" "$work/box_pulled.gltf" "$work/textured_box.glb")
 fi
 
 status=0
