@@ -111,6 +111,8 @@ class Stepper {
     total.factorizations += r.factorizations;
     total.factorization_seconds += r.factorization_seconds;
     total.evaluation_seconds += r.evaluation_seconds;
+    total.solve_seconds += r.solve_seconds;
+    total.preconditioned_iterations += r.preconditioned_iterations;
     total.final_energy = r.final_energy;
     total.converged = r.converged;
     total.reason = r.reason;

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -42,6 +41,10 @@ struct VolumeBlock {
 
 const double kInfinity = std::numeric_limits<double>::infinity();
 
+//! Conjugate-gradient iterations of a step after which the next step
+//! refactors instead of reusing the factor.
+constexpr int kRefactorAfter = 6;
+
 //! Adds the wall time of its scope to a counter.
 class ScopedTimer {
  public:
@@ -65,7 +68,11 @@ struct FrameSolver::Impl {
   void add_to_hessian(const LocalBlock& block, const double* jacobian);
   void build_pattern();
   bool factorize(double damping);
-  Eigen::VectorXd solve_step();
+  Eigen::MatrixXd factor_solve(const Eigen::MatrixXd& rhs);
+  void prepare_preconditioner();
+  Eigen::VectorXd precondition(const Eigen::VectorXd& r);
+  Eigen::VectorXd multiply(const Eigen::VectorXd& p, double damping);
+  bool conjugate_gradients(double damping, Eigen::VectorXd& step, int& iterations);
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
 
   const ShellModel& model;
@@ -82,8 +89,16 @@ struct FrameSolver::Impl {
   cholmod_factor* factor = nullptr;
   std::vector<int> diagonal;  //!< index of each diagonal entry in hessian->x
   std::vector<double> undamped_diagonal;
-  Eigen::VectorXd gradient;     //!< J^T r
-  Eigen::MatrixXd volume_rows;  //!< one column of J^T per volume block
+  Eigen::VectorXd damping_scale;  //!< D: the floored diagonal of J^T J
+  //! The factor holds J^T J + damping D of some earlier linearization: good
+  //! enough to precondition the current one.
+  bool factor_valid = false;
+  int last_cg_iterations = 0;                //!< of the previous step, to decide refactoring
+  Eigen::MatrixXd preconditioner_rows;       //!< U when the factor was made
+  Eigen::MatrixXd factor_solved_rows;        //!< F^-1 U, for the preconditioner
+  Eigen::LDLT<Eigen::MatrixXd> capacitance;  //!< I + U^T F^-1 U
+  Eigen::VectorXd gradient;                  //!< J^T r
+  Eigen::MatrixXd volume_rows;               //!< one column of J^T per volume block
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -131,11 +146,10 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
   cholmod_start(&common);
   common.print = 0;
   common.quick_return_if_not_posdef = 1;
-  if (const char* o = std::getenv("SM_ORDER")) {  // EXPERIMENT
-    common.nmethods = 1;
-    common.method[0].ordering = std::atoi(o);
-    common.postorder = 1;
-  }
+  // METIS nested dissection: measured 13 % faster factorizations than
+  // CHOLMOD's default (AMD) on a 10k-vertex tube.
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_METIS;
   gradient.resize(unknowns);
   volume_rows.resize(unknowns, static_cast<Eigen::Index>(volumes.size()));
   if (unknowns > 0) build_pattern();
@@ -277,41 +291,97 @@ double FrameSolver::Impl::evaluate(const std::vector<Vec3>& x, bool linearize) {
   return std::isfinite(energy) ? energy : kInfinity;
 }
 
-// Factors J^T J + damping D, D the diagonal of J^T J (Marquardt's scaling,
-// floored so that directions J does not see, rigid motions without pins,
-// stay well posed).
+// Factors J^T J + damping D, D the diagonal of J^T J floored (Marquardt's
+// scaling, floored so that directions J does not see, rigid motions without
+// pins, stay well posed). The matrix keeps the undamped values afterwards.
 bool FrameSolver::Impl::factorize(double damping) {
   double* values = static_cast<double*>(hessian->x);
-  const double largest = *std::max_element(undamped_diagonal.begin(), undamped_diagonal.end());
-  const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
   for (int i = 0; i < unknowns; ++i)
-    values[diagonal[i]] = undamped_diagonal[i] + damping * std::max(undamped_diagonal[i], floor);
+    values[diagonal[i]] = undamped_diagonal[i] + damping * damping_scale[i];
   cholmod_factorize(hessian, factor, &common);
-  return common.status == CHOLMOD_OK;
+  for (int i = 0; i < unknowns; ++i) values[diagonal[i]] = undamped_diagonal[i];
+  factor_valid = common.status == CHOLMOD_OK;
+  return factor_valid;
 }
 
-// Solves (J^T J + damping D) step = -gradient, where J^T J is the factored
-// local part plus the volume rows' rank-k term (Woodbury):
-// (A + U U^T)^-1 b = y - Z (I + U^T Z)^-1 U^T y, with A y = b and A Z = U.
-Eigen::VectorXd FrameSolver::Impl::solve_step() {
+// F^-1 rhs for the current factor F, column by column.
+Eigen::MatrixXd FrameSolver::Impl::factor_solve(const Eigen::MatrixXd& rhs) {
+  cholmod_dense* b = cholmod_allocate_dense(unknowns, rhs.cols(), unknowns, CHOLMOD_REAL, &common);
+  Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(b->x), unknowns, rhs.cols()) = rhs;
+  cholmod_dense* x = cholmod_solve(CHOLMOD_A, factor, b, &common);
+  cholmod_free_dense(&b, &common);
+  if (x == nullptr) throw SolverError("CHOLMOD could not solve the normal equations");
+  Eigen::MatrixXd result =
+      Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x), unknowns, rhs.cols());
+  cholmod_free_dense(&x, &common);
+  return result;
+}
+
+// The preconditioner is (F + U U^T)^-1 with the volume rows U of the same
+// linearization as the factor F, applied by Woodbury:
+// F^-1 r - Z (I + U^T Z)^-1 U^T F^-1 r, Z = F^-1 U. Right after a factorization
+// it is the exact inverse of the damped normal equations.
+void FrameSolver::Impl::prepare_preconditioner() {
   const Eigen::Index k = volume_rows.cols();
-  cholmod_dense* rhs = cholmod_allocate_dense(unknowns, k + 1, unknowns, CHOLMOD_REAL, &common);
-  Eigen::Map<Eigen::MatrixXd> b(static_cast<double*>(rhs->x), unknowns, k + 1);
-  b.col(0) = -gradient;
-  b.rightCols(k) = volume_rows;
-  cholmod_dense* solution = cholmod_solve(CHOLMOD_A, factor, rhs, &common);
-  cholmod_free_dense(&rhs, &common);
-  if (solution == nullptr) throw SolverError("CHOLMOD could not solve the normal equations");
-  Eigen::Map<const Eigen::MatrixXd> yz(static_cast<const double*>(solution->x), unknowns, k + 1);
-  Eigen::VectorXd step = yz.col(0);
-  if (k > 0) {
-    const auto z = yz.rightCols(k);
-    const Eigen::MatrixXd capacitance =
-        Eigen::MatrixXd::Identity(k, k) + volume_rows.transpose() * z;
-    step -= z * capacitance.ldlt().solve(volume_rows.transpose() * step);
+  if (k == 0) return;
+  preconditioner_rows = volume_rows;
+  factor_solved_rows = factor_solve(volume_rows);
+  capacitance.compute(Eigen::MatrixXd::Identity(k, k) +
+                      volume_rows.transpose() * factor_solved_rows);
+}
+
+Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
+  Eigen::VectorXd y = factor_solve(r);
+  if (volume_rows.cols() > 0)
+    y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
+  return y;
+}
+
+// (J^T J + damping D) p, with J^T J = the local part + U U^T.
+Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double damping) {
+  Eigen::VectorXd y = damping * damping_scale.cwiseProduct(p);
+  cholmod_dense in{}, out{};
+  for (cholmod_dense* d : {&in, &out}) {
+    d->nrow = d->nzmax = d->d = unknowns;
+    d->ncol = 1;
+    d->xtype = CHOLMOD_REAL;
+    d->dtype = CHOLMOD_DOUBLE;
   }
-  cholmod_free_dense(&solution, &common);
-  return step;
+  in.x = const_cast<double*>(p.data());
+  out.x = y.data();
+  double alpha[2] = {1, 0}, beta[2] = {1, 0};
+  cholmod_sdmult(hessian, 0, alpha, beta, &in, &out, &common);
+  if (volume_rows.cols() > 0) y += volume_rows * (volume_rows.transpose() * p);
+  return y;
+}
+
+// Solves (J^T J + damping D) step = -gradient by conjugate gradients
+// preconditioned with the (possibly stale) factor; false when it needs more
+// than kMaxConjugateGradients iterations, a sign that the factor is too old.
+bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
+                                            int& iterations) {
+  // Inexact Newton: a residual of 1 % of the gradient keeps the outer
+  // iteration count while costing a few triangular solves (measured on a
+  // 10k-vertex tube: 1e-3 needs twice the factorizations for 0.2 fewer steps).
+  constexpr int kMaxConjugateGradients = 12;
+  constexpr double kRelativeResidual = 1e-2;
+  const Eigen::VectorXd b = -gradient;
+  const double limit = kRelativeResidual * b.norm();
+  step = Eigen::VectorXd::Zero(unknowns);
+  Eigen::VectorXd r = b, z = precondition(r), p = z;
+  double rz = r.dot(z);
+  for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
+    const Eigen::VectorXd q = multiply(p, damping);
+    const double alpha = rz / p.dot(q);
+    step += alpha * p;
+    r -= alpha * q;
+    if (!(r.norm() > limit)) return std::isfinite(alpha);
+    z = precondition(r);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  return false;
 }
 
 FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
@@ -342,9 +412,13 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     return result;
   }
   undamped_diagonal.resize(unknowns);
+  damping_scale.resize(unknowns);
   auto save_diagonal = [&] {
     const double* values = static_cast<const double*>(hessian->x);
     for (int i = 0; i < unknowns; ++i) undamped_diagonal[i] = values[diagonal[i]];
+    const double largest = *std::max_element(undamped_diagonal.begin(), undamped_diagonal.end());
+    const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
+    for (int i = 0; i < unknowns; ++i) damping_scale[i] = std::max(undamped_diagonal[i], floor);
   };
   save_diagonal();
 
@@ -354,12 +428,27 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   const double step_limit = options.step_tolerance * length_scale;
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
-    ++result.factorizations;
-    if (!timed_factorize(damping)) {
-      damping = std::max(10 * damping, 1e-12);
-      continue;
+    // Reuse the last factorization as a preconditioner while it keeps the
+    // conjugate gradients short; refactor when it has gone stale.
+    Eigen::VectorXd step;
+    bool solved = false;
+    // The first step of a solve refactors: a new frame's start is a new shape.
+    if (factor_valid && result.iterations > 1 && last_cg_iterations <= kRefactorAfter) {
+      ScopedTimer timer(result.solve_seconds);
+      solved = conjugate_gradients(damping, step, last_cg_iterations);
+      result.preconditioned_iterations += last_cg_iterations;
     }
-    const Eigen::VectorXd step = solve_step();
+    if (!solved) {
+      ++result.factorizations;
+      if (!timed_factorize(damping)) {
+        damping = std::max(10 * damping, 1e-12);
+        continue;
+      }
+      ScopedTimer timer(result.solve_seconds);
+      prepare_preconditioner();
+      step = precondition(-gradient);  // exact: the factor is current
+      last_cg_iterations = 0;
+    }
     double longest_move = 0;
     for (size_t v = 0; v < positions.size(); ++v) {
       const int u = unknown_of[v];
@@ -368,10 +457,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       longest_move = std::max(longest_move, step.segment<3>(3 * u).norm());
     }
     const double trial_energy = timed_evaluate(trial, false);
-    double damped_norm = 0;
-    for (int i = 0; i < unknowns; ++i)
-      damped_norm += std::max(undamped_diagonal[i], 0.0) * step[i] * step[i];
-    const double predicted = 0.5 * (-step.dot(gradient) + damping * damped_norm);
+    // The decrease the linear model predicts (steps may be inexact).
+    const double predicted = -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0));
     const double actual = energy - trial_energy;
     if (!(longest_move > step_limit) && trial_energy <= energy) {
       positions = trial;

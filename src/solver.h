@@ -20,7 +20,7 @@ struct SolverOptions {
   int max_iterations = 30;
   //! Converged when an accepted step moves no vertex farther than this
   //! fraction of the rest shape's bounding-box diagonal...
-  double step_tolerance = 1e-7;
+  double step_tolerance = 1e-6;
   //! ...or lowers the energy by less than this fraction of it.
   double cost_tolerance = 1e-12;
   //! Levenberg-Marquardt damping at the start of each frame, relative to the
@@ -30,10 +30,12 @@ struct SolverOptions {
 
 //! What one frame's solve did.
 struct FrameResult {
-  int iterations = 0;                //!< steps tried
-  int factorizations = 0;            //!< numeric Cholesky factorizations
-  double factorization_seconds = 0;  //!< spent in numeric factorizations
-  double evaluation_seconds = 0;     //!< spent evaluating residuals and Jacobians
+  int iterations = 0;                 //!< steps tried
+  int factorizations = 0;             //!< numeric Cholesky factorizations
+  double factorization_seconds = 0;   //!< spent in numeric factorizations
+  double evaluation_seconds = 0;      //!< spent evaluating residuals and Jacobians
+  double solve_seconds = 0;           //!< spent in triangular solves and products
+  int preconditioned_iterations = 0;  //!< conjugate-gradient steps on a reused factor
   double initial_energy = 0;
   double final_energy = 0;
   bool converged = false;
