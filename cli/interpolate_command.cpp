@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -80,11 +81,31 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+//! --frames: at most kMaxFrames when all goes into one file (a morph target
+//! per frame after the first), else kMaxSplitFrames.
+int parse_frames(const std::string& text, const InterpolateSettings& s) {
+  const bool one_file = !s.output.empty() && s.split_every == 0;
+  try {
+    return parse_integer("--frames", text, 2, one_file ? kMaxFrames : kMaxSplitFrames);
+  } catch (const UsageError& error) {
+    long long frames = 0;
+    const auto [end, code] = std::from_chars(text.data(), text.data() + text.size(), frames);
+    if (!one_file || code != std::errc() || end != text.data() + text.size() ||
+        frames <= kMaxFrames)
+      throw;
+    throw UsageError(std::string(error.what()) + ": " + std::to_string(frames - 1) +
+                     " morph targets are more than the " + std::to_string(kMaxMorphTargets) +
+                     " that viewers play in one mesh; --split-every T writes several files of "
+                     "at most T targets, --frames-dir DIR one mesh per frame");
+  }
+}
+
 InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
   InterpolateSettings s;
   OptionReader reader(args);
   std::vector<std::string> positionals;
-  std::string text;
+  std::string text, frames_text;
+  bool frames_given = false;
   while (!reader.done()) {
     if (!reader.at_option()) {
       positionals.push_back(reader.positional());
@@ -96,7 +117,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
     } else if (reader.value("--frames", text)) {
-      s.interpolation.frames = parse_integer("--frames", text, 2, kMaxSplitFrames);
+      frames_text = text;  // its range depends on --split-every and -o
+      frames_given = true;
     } else if (reader.value("--fps", text)) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--max-iterations", text)) {
@@ -131,14 +153,7 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
   if (!s.output.empty() && ext != ".glb" && ext != ".gltf")
     throw UsageError(s.output + ": unsupported output format '" + ext +
                      "' (expected .glb or .gltf)");
-  if (!s.output.empty() && s.split_every == 0 && s.interpolation.frames > kMaxFrames)
-    throw UsageError("--frames: " + std::to_string(s.interpolation.frames) + " frames need " +
-                     std::to_string(s.interpolation.frames - 1) + " morph targets, more than the " +
-                     std::to_string(kMaxMorphTargets) +
-                     " that viewers play in one mesh (expected at most " +
-                     std::to_string(kMaxFrames) +
-                     "; --split-every T writes several files of at most T targets, "
-                     "--frames-dir DIR one mesh per frame)");
+  if (frames_given) s.interpolation.frames = parse_frames(frames_text, s);
   return s;
 }
 

@@ -181,8 +181,8 @@ TEST(GoldenCli, MoreFramesThanTargetsNeedSplitEveryAndGetSeveralFiles) {
   args.insert(args.end(), {"--frames", "300", "-o", dir + "/long.glb"});
   const CommandRun refused = shellmorph(args);
   EXPECT_EQ(refused.exit_code, 1);
-  EXPECT_NE(refused.err.find("error: --frames: 300 frames need 299 morph targets, more than the "
-                             "256 that viewers play in one mesh (expected at most 257; "
+  EXPECT_NE(refused.err.find("error: --frames: 300 is out of range (expected 2 to 257): 299 morph "
+                             "targets are more than the 256 that viewers play in one mesh; "
                              "--split-every T writes several files"),
             std::string::npos)
       << refused.err;
