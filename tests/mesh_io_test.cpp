@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "errors.h"
+#include "gltf_validator.h"
 #include "source_asset.h"
 #include "test_meshes.h"
 #include "textured_gltf.h"
@@ -534,7 +535,9 @@ TEST(MeshIoGltf, NonFinitePositionNamesVertex) {
 // What a glTF file carries beyond positions, kept for the output.
 
 TEST(MeshIoGltfAsset, AttributesMaterialImagesAndNodesAreKept) {
-  const MeshFile file = read_mesh(write_textured_box("asset.gltf"));
+  const std::string path = write_textured_box("asset.gltf");
+  EXPECT_TRUE(passes_gltf_validator(path));  // the fixture itself is valid glTF
+  const MeshFile file = read_mesh(path);
   ASSERT_NE(file.asset, nullptr);
   const SourceAsset& asset = *file.asset;
   std::vector<std::string> names;
@@ -569,7 +572,9 @@ TEST(MeshIoGltfAsset, AttributesMaterialImagesAndNodesAreKept) {
 TEST(MeshIoGltfAsset, ExternalImageIsReadAndRecognized) {
   TexturedBoxOptions options;
   options.external_image = true;
-  const MeshFile file = read_mesh(write_textured_box("external.glb", options));
+  const std::string path = write_textured_box("external.glb", options);
+  EXPECT_TRUE(passes_gltf_validator(path));
+  const MeshFile file = read_mesh(path);
   const tinygltf::Image& image = file.asset->materials.images.at(0);
   EXPECT_EQ(std::string(image.image.begin(), image.image.end()), textured_box_png());
   EXPECT_EQ(image.mimeType, "image/png");
