@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <tuple>
 
+#include "animation.h"  // length_scale
 #include "errors.h"
 #include "mesh_io.h"
 #include "validation.h"
@@ -34,17 +35,6 @@ Point to_point(const Vec3& p) { return Point(p.x(), p.y(), p.z()); }
 bool all_finite(const std::vector<Vec3>& positions) {
   return std::all_of(positions.begin(), positions.end(),
                      [](const Vec3& p) { return p.allFinite(); });
-}
-
-double bounding_box_diagonal(const std::vector<Vec3>& positions) {
-  if (positions.empty()) return 0;
-  Vec3 low = positions.front();
-  Vec3 high = positions.front();
-  for (const Vec3& p : positions) {
-    low = low.cwiseMin(p);
-    high = high.cwiseMax(p);
-  }
-  return (high - low).norm();
 }
 
 //! Welded vertex -> the first file vertex welded into it (what messages name).
@@ -176,7 +166,7 @@ void find_edge_problems(const TriangleMesh& mesh, const std::vector<int>& file_v
 //! area at or below validate_mesh's threshold.
 void find_degenerate_faces(const MeshFile& file, bool finite, MeshFindings& findings) {
   const TriangleMesh& mesh = file.mesh;
-  const double diagonal = finite ? bounding_box_diagonal(mesh.positions) : 0;
+  const double diagonal = finite ? length_scale(mesh) : 0;
   const double min_area = 1e-12 * diagonal * diagonal;
   for (int t = 0; t < mesh.triangle_count(); ++t) {
     const Triangle& tri = mesh.triangles[t];
@@ -321,8 +311,8 @@ MeshFindings inspect_mesh(const MeshFile& file) {
   const bool finite = all_finite(file.mesh.positions);
   const std::vector<int> file_vertex = first_file_vertices(file);
   if (finite) {
-    findings.near_duplicate_vertices = count_near_duplicates(
-        file.mesh.positions, kNearDuplicate * bounding_box_diagonal(file.mesh.positions));
+    findings.near_duplicate_vertices =
+        count_near_duplicates(file.mesh.positions, kNearDuplicate * length_scale(file.mesh));
   }
   find_unreferenced(file, file_vertex, findings);
   find_edge_problems(file.mesh, file_vertex, findings);
