@@ -1,14 +1,10 @@
 #include "gltf_compare.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <tiny_gltf.h>
 
 #include <charconv>
-#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +13,7 @@
 #include "gltf_validator.h"
 #include "gltf_writer.h"
 #include "mesh_io.h"
+#include "output_files.h"
 #include "test_meshes.h"
 
 namespace shellmorph {
@@ -194,28 +191,10 @@ TEST(GltfCompare, UnreadableFilesAreInputErrors) {
 // ---------------------------------------------------------------------------
 // The command line.
 
-struct CommandRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
-}
-
-CommandRun run_compare(const std::string& arguments) {
-  const std::string out = temp_dir() + "/compare.out", err = temp_dir() + "/compare.err";
-  const std::string command = std::string("'") + SHELLMORPH_BINARY + "' compare " + arguments +
-                              " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(command.c_str());
-  CommandRun result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = read_all(out);
-  result.err = read_all(err);
-  return result;
+CommandRun run_compare(const std::vector<std::string>& arguments) {
+  std::vector<std::string> all = {"compare"};
+  all.insert(all.end(), arguments.begin(), arguments.end());
+  return run_shellmorph(all);
 }
 
 TEST(GltfCompareCli, ExitCodesAndReport) {
@@ -223,14 +202,14 @@ TEST(GltfCompareCli, ExitCodesAndReport) {
   const std::string b = write_box_animation("cli_b.gltf");
   const std::string c = write_box_animation("cli_c.glb", 4);
 
-  CommandRun equal = run_compare("'" + a + "' '" + b + "'");
+  CommandRun equal = run_compare({a, b});
   EXPECT_EQ(equal.exit_code, 0);
   EXPECT_EQ(equal.out.rfind("equal: " + a + " and " + b + " match (13 accessors", 0), 0u)
       << equal.out;
   EXPECT_EQ(equal.err, "");
 
   CommandRun different =
-      run_compare("'" + a + "' '" + c + "' --tolerance 1e-5 --absolute 1e-6 --max-reports 2");
+      run_compare({a, c, "--tolerance", "1e-5", "--absolute", "1e-6", "--max-reports", "2"});
   EXPECT_EQ(different.exit_code, 1);
   EXPECT_NE(different.out.find("different: " + a + " and " + c + " differ in "), std::string::npos)
       << different.out;
@@ -240,12 +219,12 @@ TEST(GltfCompareCli, ExitCodesAndReport) {
       << different.out;
   EXPECT_EQ(different.err, "");
 
-  CommandRun missing = run_compare("'" + a + "' '" + temp_dir() + "/nothing.glb'");
+  CommandRun missing = run_compare({a, temp_dir() + "/nothing.glb"});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(missing.out, "");
   EXPECT_NE(missing.err.find("error: "), std::string::npos);
 
-  CommandRun usage = run_compare("'" + a + "' --tolerance");  // 1 would mean "different"
+  CommandRun usage = run_compare({a, "--tolerance"});  // 1 would mean "different"
   EXPECT_EQ(usage.exit_code, 2);
   EXPECT_NE(usage.err.find("error: --tolerance: missing value"), std::string::npos) << usage.err;
 }

@@ -25,6 +25,7 @@
 #include "gltf_accessor.h"
 #include "gltf_validator.h"
 #include "mesh_io.h"
+#include "output_files.h"
 #include "source_asset.h"
 #include "test_meshes.h"
 #include "textured_gltf.h"
@@ -926,26 +927,14 @@ TEST(GltfWriterSparse, DenseWhenSparseWouldNotBeSmallerAndNoDataWhenNothingMoves
 // ---------------------------------------------------------------------------
 // Deterministic bytes.
 
-//! The JSON chunk of a .glb, without its padding.
-std::string glb_json(const std::string& bytes) {
-  std::uint32_t length = 0;
-  std::memcpy(&length, bytes.data() + 12, 4);
-  std::string json = bytes.substr(20, length);
-  while (!json.empty() && json.back() == ' ') json.pop_back();
-  return json;
-}
-
 TEST(GltfWriterDeterminism, GlbHoldsTheGltfJsonWithoutTheBufferUri) {
   ScratchDir dir;
   const MeshFile source = read_mesh(write_textured_box("determinism.gltf"));
   const Frames frames = affine_frames(source, kFrames);
   write_gltf_animation(dir / "a.glb", source, frames, options_at(kFps));
   write_gltf_animation(dir / "a.gltf", source, frames, options_at(kFps));
-  std::string gltf = read_all(dir / "a.gltf");
-  const std::string uri = ",\n      \"uri\": \"data:application/octet-stream;base64,";
-  const size_t begin = gltf.find(uri);
-  ASSERT_NE(begin, std::string::npos);
-  gltf.erase(begin, gltf.find('"', begin + uri.size()) + 1 - begin);
+  const std::string gltf = without_buffer_uri(read_all(dir / "a.gltf"));
+  ASSERT_NE(gltf, "");
   EXPECT_TRUE(glb_json(read_all(dir / "a.glb")) == gltf) << "the JSON parts differ";
   // Nothing that is not a number in JSON.
   for (const std::string bad : {"nan", "inf", "null"}) {

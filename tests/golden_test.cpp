@@ -3,11 +3,7 @@
 // pipeline options of interpolate (--frames-dir, --split-every, --mesh).
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdint>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,6 +12,7 @@
 
 #include "gltf_validator.h"
 #include "mesh_io.h"
+#include "output_files.h"
 #include "test_meshes.h"
 #include "textured_gltf.h"
 
@@ -25,38 +22,6 @@ namespace {
 std::string project_dir() {
   const std::string samples = SHELLMORPH_SAMPLES_DIR;
   return samples.substr(0, samples.rfind('/'));
-}
-
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
-}
-
-std::string quoted(const std::string& text) {
-  std::string result = "'";
-  for (const char c : text) result += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return result + "'";
-}
-
-struct CommandRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-//! Runs shellmorph with `arguments` (each quoted), stdin closed.
-CommandRun shellmorph(const std::vector<std::string>& arguments) {
-  const std::string out = temp_dir() + "/golden.out", err = temp_dir() + "/golden.err";
-  std::string command = "OPENBLAS_NUM_THREADS=1 " + quoted(SHELLMORPH_BINARY);
-  for (const std::string& argument : arguments) command += " " + quoted(argument);
-  command += " >" + quoted(out) + " 2>" + quoted(err) + " </dev/null";
-  const int status = std::system(command.c_str());
-  CommandRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = read_all(out);
-  run.err = read_all(err);
-  return run;
 }
 
 std::string trimmed(const std::string& text) {
@@ -110,41 +75,29 @@ TEST(Golden, EveryCaseMatchesItsGoldenOutputWithinTheTolerance) {
   for (const GoldenCase& c : cases) {
     SCOPED_TRACE(c.output);
     const std::string fresh = dir + "/" + c.output;
-    const CommandRun interpolate = shellmorph(c.arguments(fresh));
+    const CommandRun interpolate = run_shellmorph(c.arguments(fresh));
     ASSERT_EQ(interpolate.exit_code, 0) << interpolate.err;
     EXPECT_TRUE(passes_gltf_validator(fresh));
     const std::string golden = project_dir() + "/tests/golden/" + c.output;
     const CommandRun compare =
-        shellmorph({"compare", fresh, golden, "--tolerance", "1e-5", "--absolute", "1e-6"});
+        run_shellmorph({"compare", fresh, golden, "--tolerance", "1e-5", "--absolute", "1e-6"});
     EXPECT_EQ(compare.exit_code, 0)
         << compare.out << compare.err
         << "(if the change is meant, run scripts/regen-golden.sh and commit tests/golden/)";
   }
 }
 
-//! The JSON chunk of a .glb, without its padding.
-std::string glb_json(const std::string& bytes) {
-  std::uint32_t length = 0;
-  std::memcpy(&length, bytes.data() + 12, 4);
-  std::string json = bytes.substr(20, length);
-  while (!json.empty() && json.back() == ' ') json.pop_back();
-  return json;
-}
-
 TEST(Golden, SameCommandSameBytesAndTheSameJsonInGltfAndGlb) {
   const GoldenCase c = golden_cases().at(3);  // the textured box: every kind of data
   const std::string dir = fresh_dir("golden_twice");
-  ASSERT_EQ(shellmorph(c.arguments(dir + "/first.glb")).exit_code, 0);
-  ASSERT_EQ(shellmorph(c.arguments(dir + "/second.glb")).exit_code, 0);
-  ASSERT_EQ(shellmorph(c.arguments(dir + "/third.gltf")).exit_code, 0);
-  const std::string first = read_all(dir + "/first.glb");
+  ASSERT_EQ(run_shellmorph(c.arguments(dir + "/first.glb")).exit_code, 0);
+  ASSERT_EQ(run_shellmorph(c.arguments(dir + "/second.glb")).exit_code, 0);
+  ASSERT_EQ(run_shellmorph(c.arguments(dir + "/third.gltf")).exit_code, 0);
+  const std::string first = file_bytes(dir + "/first.glb");
   EXPECT_FALSE(first.empty());
-  EXPECT_TRUE(first == read_all(dir + "/second.glb")) << "two runs wrote different bytes";
-  std::string gltf = read_all(dir + "/third.gltf");
-  const std::string uri = ",\n      \"uri\": \"data:application/octet-stream;base64,";
-  const size_t begin = gltf.find(uri);
-  ASSERT_NE(begin, std::string::npos);
-  gltf.erase(begin, gltf.find('"', begin + uri.size()) + 1 - begin);
+  EXPECT_TRUE(first == file_bytes(dir + "/second.glb")) << "two runs wrote different bytes";
+  const std::string gltf = without_buffer_uri(file_bytes(dir + "/third.gltf"));
+  ASSERT_NE(gltf, "");
   EXPECT_TRUE(glb_json(first) == gltf) << "the .glb's JSON is not the .gltf's without its uri";
   EXPECT_TRUE(passes_gltf_validator(dir + "/first.glb"));
   EXPECT_TRUE(passes_gltf_validator(dir + "/third.gltf"));
@@ -163,7 +116,7 @@ TEST(GoldenCli, FramesDirWritesOneMeshPerFrameWithoutAnAnimation) {
   const std::string dir = fresh_dir("cli_frames") + "/frames";
   std::vector<std::string> args = box_arguments();
   args.insert(args.end(), {"--frames", "4", "--frames-dir", dir, "--frames-format", "ply"});
-  const CommandRun run = shellmorph(args);
+  const CommandRun run = run_shellmorph(args);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.out, "");
   for (int k = 0; k < 4; ++k) {
@@ -179,7 +132,7 @@ TEST(GoldenCli, MoreFramesThanTargetsNeedSplitEveryAndGetSeveralFiles) {
   std::vector<std::string> args = box_arguments();
   const std::string dir = fresh_dir("cli_split");
   args.insert(args.end(), {"--frames", "300", "-o", dir + "/long.glb"});
-  const CommandRun refused = shellmorph(args);
+  const CommandRun refused = run_shellmorph(args);
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.err.find("error: --frames: 300 is out of range (expected 2 to 257): 299 morph "
                              "targets are more than the 256 that viewers play in one mesh; "
@@ -190,7 +143,7 @@ TEST(GoldenCli, MoreFramesThanTargetsNeedSplitEveryAndGetSeveralFiles) {
 
   args = box_arguments();
   args.insert(args.end(), {"--frames", "7", "--split-every", "4", "-o", dir + "/short.gltf"});
-  const CommandRun split = shellmorph(args);
+  const CommandRun split = run_shellmorph(args);
   ASSERT_EQ(split.exit_code, 0) << split.err;
   for (const std::string part : {"short_part001.gltf", "short_part002.gltf"}) {
     EXPECT_TRUE(passes_gltf_validator(dir + "/" + part)) << part;
@@ -207,7 +160,7 @@ TEST(GoldenCli, MeshChoosesAmongSeveralAndWarnsAboutWhatIsNotKept) {
   const std::string target = write_textured_box("cli_two_stretched.gltf", options);
   const std::string out = fresh_dir("cli_mesh") + "/two.glb";
 
-  const CommandRun unchosen = shellmorph({"interpolate", source, target, "-o", out});
+  const CommandRun unchosen = run_shellmorph({"interpolate", source, target, "-o", out});
   EXPECT_EQ(unchosen.exit_code, 2);
   EXPECT_NE(unchosen.err.find("error: " + source +
                               ": 2 meshes (expected one, or --mesh NAME or INDEX to choose): "
@@ -216,7 +169,7 @@ TEST(GoldenCli, MeshChoosesAmongSeveralAndWarnsAboutWhatIsNotKept) {
       << unchosen.err;
 
   const CommandRun chosen =
-      shellmorph({"interpolate", source, target, "-o", out, "--mesh", "box1", "--frames", "3"});
+      run_shellmorph({"interpolate", source, target, "-o", out, "--mesh", "box1", "--frames", "3"});
   ASSERT_EQ(chosen.exit_code, 0) << chosen.err;
   EXPECT_NE(chosen.err.find("warning: " + source + ": not kept in the output: JOINTS_0, WEIGHTS_0"),
             std::string::npos)
