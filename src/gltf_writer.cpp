@@ -462,12 +462,14 @@ tinygltf::Value target_names(int first_frame, int target_count) {
 // ---------------------------------------------------------------------------
 // Material, textures, images and nodes of the source.
 
-//! The source's materials, textures and samplers as they were; images with
-//! bytes go into buffer views, so the output is one file.
+//! The source's materials, textures and samplers as they were, and its
+//! asset.copyright; images with bytes go into buffer views, so the output is
+//! one file.
 void add_materials(tinygltf::Model& model, const SourceAsset& asset) {
   model.materials = asset.materials.materials;
   model.textures = asset.materials.textures;
   model.samplers = asset.materials.samplers;
+  model.asset.copyright = asset.materials.asset.copyright;
   model.extensionsUsed = asset.materials.extensionsUsed;
   model.extensionsRequired = asset.materials.extensionsRequired;
   for (tinygltf::Image image : asset.materials.images) {

@@ -1165,6 +1165,7 @@ tinygltf::Model material_part(const tinygltf::Model& model) {
   part.materials = model.materials;
   part.textures = model.textures;
   part.samplers = model.samplers;
+  part.asset.copyright = model.asset.copyright;
   part.images = model.images;
   std::set<std::string> used;
   for (const tinygltf::Material& m : part.materials) {

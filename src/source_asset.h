@@ -39,7 +39,8 @@ struct SourceAsset {
   int material = -1;
   //! The source's materials, textures, samplers and images (each image with
   //! its encoded bytes in `image`, or only its `uri` when they could not be
-  //! read), and the extensions those use (extensionsUsed/-Required).
+  //! read), the extensions those use (extensionsUsed/-Required), and the
+  //! source's asset.copyright.
   tinygltf::Model materials;
 
   //! What the source has that the output does not keep ("JOINTS_0",

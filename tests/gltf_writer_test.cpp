@@ -761,6 +761,7 @@ TEST(GltfWriterSource, AttributesMaterialTexturesAndNodesSurvive) {
       EXPECT_EQ(trip.output.nodes[1].scale, (std::vector<double>{2, 2, 2}));
       EXPECT_EQ(trip.output.nodes[1].mesh, 0);
       EXPECT_EQ(trip.output.meshes[0].name, "box");
+      EXPECT_EQ(trip.output.asset.copyright, "2026 Test Artist");
       EXPECT_EQ(trip.output.animations.at(0).channels.at(0).target_node, 1);
       EXPECT_TRUE(passes_gltf_validator(trip.output_path));
     }

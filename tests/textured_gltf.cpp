@@ -168,6 +168,7 @@ std::string write_textured_box(const std::string& name, const TexturedBoxOptions
   ModelBuilder builder;
   tinygltf::Model& model = builder.model;
   model.asset.version = "2.0";
+  model.asset.copyright = "2026 Test Artist";
 
   tinygltf::Mesh mesh;
   mesh.name = "box";
