@@ -281,7 +281,15 @@ void check_is_text(const std::string& path, const std::string& text, const char*
   }
 }
 
-void check_obj_text(const std::string& path, const RawMesh& raw) {
+//! How many 'v' and 'f' lines an OBJ file has.
+struct ObjLineCounts {
+  long long vertices = 0;
+  int faces = 0;
+};
+
+//! Runs before OpenMesh reads the file: its reader asserts (aborts) on some
+//! malformed face lines, e.g. "f /1 2 3".
+ObjLineCounts check_obj_text(const std::string& path) {
   const std::string text = read_whole_file(path);
   check_is_text(path, text, "OBJ");
   long long vertex_total = 0;
@@ -304,12 +312,16 @@ void check_obj_text(const std::string& path, const RawMesh& raw) {
       check_obj_face(path, line, words, faces++, vertices, vertex_total);
     }
   });
-  if (static_cast<long long>(raw.positions.size()) != vertices ||
-      static_cast<int>(raw.polygons.size()) != faces) {
+  return {vertices, faces};
+}
+
+void check_obj_counts(const std::string& path, const RawMesh& raw, const ObjLineCounts& lines) {
+  if (static_cast<long long>(raw.positions.size()) != lines.vertices ||
+      static_cast<int>(raw.polygons.size()) != lines.faces) {
     throw InputError(path + ": OpenMesh read " + std::to_string(raw.positions.size()) +
                      " vertices and " + std::to_string(raw.polygons.size()) +
-                     " faces, the file has " + std::to_string(vertices) + " 'v' and " +
-                     std::to_string(faces) + " 'f' lines (expected every line to be read)");
+                     " faces, the file has " + std::to_string(lines.vertices) + " 'v' and " +
+                     std::to_string(lines.faces) + " 'f' lines (expected every line to be read)");
   }
 }
 
@@ -740,6 +752,8 @@ RawMesh read_with_openmesh(const std::string& path, const std::string& extension
   // so that file is checked before it is read.
   if (extension == ".off") check_off_text(path);
   if (extension == ".ply") check_ply_header(path);
+  ObjLineCounts obj_lines;
+  if (extension == ".obj") obj_lines = check_obj_text(path);
   silence_openmesh();
   OpenMeshPolyMesh mesh;
   RecordingImporter importer(mesh);
@@ -747,7 +761,7 @@ RawMesh read_with_openmesh(const std::string& path, const std::string& extension
   if (!OpenMesh::IO::IOManager().read(path, importer, options)) {
     throw InputError(path + ": cannot read (expected a valid " + extension.substr(1) + " file)");
   }
-  if (extension == ".obj") check_obj_text(path, importer.raw());
+  if (extension == ".obj") check_obj_counts(path, importer.raw(), obj_lines);
   if (extension == ".stl") check_stl_text(path, importer.raw());
   check_recorded_indices(path, importer);
   RawMesh raw = importer.raw();
