@@ -138,6 +138,7 @@ FILES = {
     # Truncated files, cut inside their data.
     "cut_vertex.obj": obj()[:30],
     "cut_face.obj": obj()[:obj().index("f ") + 6] + "\n",
+    "slash_face.obj": obj().replace("f 1 3 4 2", "f /1 3//2 4 2"),
     "cut.off": off()[:off().index("4 0 2")],
     "cut.ply": ply_ascii()[:ply_ascii().index("end_header") + 40],
     "cut_binary.ply": ply_binary()[:-30],
