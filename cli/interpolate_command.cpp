@@ -46,6 +46,8 @@ const char* const kHelp =
     "%s"
     "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
     "                     needs more is solved in substeps from the previous one\n"
+    "  --threads N        threads evaluating the energy; 0 = one per core (default);\n"
+    "                     the output is the same for every N\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
     "                     motion of the previous two\n"
     "  -v, --verbose      one line per frame on stderr: iterations, energy, time\n"
@@ -123,6 +125,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--max-iterations", text)) {
       s.interpolation.solver.max_iterations = parse_integer("--max-iterations", text, 1, 100000);
+    } else if (reader.value("--threads", text)) {
+      s.interpolation.solver.threads = parse_integer("--threads", text, 0, 1024);
     } else if (reader.flag("--no-extrapolate")) {
       s.interpolation.extrapolate = false;
     } else if (reader.flag("--verbose", "-v")) {

@@ -26,6 +26,9 @@ struct SolverOptions {
   //! Levenberg-Marquardt damping at the start of each frame, relative to the
   //! diagonal of J^T J; small, because warm starts begin close.
   double initial_damping = 1e-8;
+  //! Threads evaluating residuals and Jacobians; 0 means one per hardware
+  //! thread. The result is the same for every count.
+  int threads = 0;
 };
 
 //! What one frame's solve did.

@@ -1,0 +1,324 @@
+#include "linearization.h"
+
+#include "cost_functions.h"
+#include "parallel.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace shellmorph {
+namespace {
+
+const double kInfinity = std::numeric_limits<double>::infinity();
+
+//! One pair of a block's vertices whose 3x3 block of J^T J it touches;
+//! `row` is the slot with the lower unknown number.
+struct SlotPair {
+  int row, col;
+  int rank;  //!< position of the row block within the column block
+};
+
+//! An edge or wedge block with its place in the sparsity pattern.
+struct LocalBlock {
+  std::unique_ptr<ceres::CostFunction> cost;
+  int size = 0;                   //!< vertices: 2 (edge) or 4 (wedge)
+  std::array<int, 4> vertices{};  //!< mesh vertex numbers
+  std::array<int, 4> unknown{};   //!< block column of each vertex, -1 when fixed
+  std::array<SlotPair, 10> pairs{};
+  int pair_count = 0;
+};
+
+//! A volume block: touches every vertex of its component.
+struct VolumeBlock {
+  std::unique_ptr<ceres::CostFunction> cost;
+  std::vector<int> vertices;
+  std::vector<double> jacobian;  //!< 3 per vertex
+};
+
+//! What one block adds somewhere: its number and which pair or slot.
+struct Contribution {
+  int block;
+  int part;
+};
+
+//! Contributions grouped by destination, each group in block order.
+struct Gather {
+  std::vector<int> start;  //!< destination d's are entries[start[d] .. start[d+1])
+  std::vector<Contribution> entries;
+};
+
+}  // namespace
+
+struct ShellLinearization::Impl {
+  Impl(const ShellModel& model, const std::vector<bool>& fixed, int threads);
+  void build_pattern();
+  void build_gathers();
+  bool evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians);
+  double sum_local_energy() const;
+  double add_volumes(const std::vector<Vec3>& x, Eigen::VectorXd* gradient,
+                     Eigen::MatrixXd* volume_rows);
+  void assemble_hessian(double* hessian) const;
+  void assemble_gradient(Eigen::VectorXd& gradient) const;
+
+  int threads;
+  std::vector<int> unknown_of;  //!< vertex -> block column, -1 when fixed
+  int columns = 0;              //!< free vertices
+  ShellQuantities targets;      //!< what the cost blocks read
+  std::vector<LocalBlock> local;
+  std::vector<VolumeBlock> volumes;
+  std::vector<double> residuals;  //!< per local block, from the last evaluation
+  std::vector<double> jacobians;  //!< 12 per local block
+  std::vector<char> evaluated;    //!< per local block: Evaluate succeeded
+
+  std::vector<int> column_start, row_index, diagonal;
+  Gather hessian_gather;   //!< per block column: (block, pair)
+  Gather gradient_gather;  //!< per block column: (block, slot)
+};
+
+ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>& fixed,
+                               int thread_count)
+    : threads(std::max(1, thread_count)), targets(model.rest()) {
+  const ShellTopology& topology = model.topology();
+  unknown_of.assign(topology.vertex_count, -1);
+  for (int v = 0; v < topology.vertex_count; ++v)
+    if (!fixed.at(v)) unknown_of[v] = columns++;
+
+  const ShellWeights& w = model.weights();
+  for (size_t e = 0; e < topology.edges.size(); ++e) {
+    LocalBlock block;
+    block.cost.reset(EdgeLengthCost::Create(w.stretch[e], &targets.lengths[e]));
+    block.size = 2;
+    block.vertices = {topology.edges[e].i, topology.edges[e].j, -1, -1};
+    local.push_back(std::move(block));
+  }
+  for (size_t i = 0; i < topology.wedges.size(); ++i) {
+    const Wedge& wedge = topology.wedges[i];
+    LocalBlock block;
+    block.cost.reset(DihedralAngleCost::Create(w.bend[i], &targets.angles[i]));
+    block.size = 4;
+    block.vertices = {wedge.i, wedge.j, wedge.k, wedge.l};
+    local.push_back(std::move(block));
+  }
+  for (size_t c = 0; c < topology.closed_components.size(); ++c) {
+    VolumeBlock block;
+    block.vertices = component_vertices(topology.closed_components[c]);
+    block.cost.reset(VolumeCost::Create(topology.closed_components[c], block.vertices, w.volume[c],
+                                        &targets.volumes[c]));
+    block.jacobian.resize(3 * block.vertices.size());
+    volumes.push_back(std::move(block));
+  }
+  for (LocalBlock& block : local)
+    for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
+  residuals.resize(local.size());
+  jacobians.resize(12 * local.size());
+  evaluated.resize(local.size());
+  build_pattern();
+  build_gathers();
+}
+
+// The pattern holds, for each block column b, the 3x3 blocks of the rows
+// a <= b that share an edge or wedge with b: the upper triangle of J^T J.
+void ShellLinearization::Impl::build_pattern() {
+  std::vector<std::vector<int>> rows_of(columns);
+  for (int b = 0; b < columns; ++b) rows_of[b].push_back(b);
+  for (const LocalBlock& block : local)
+    for (int p = 0; p < block.size; ++p)
+      for (int q = 0; q < block.size; ++q)
+        if (block.unknown[p] >= 0 && block.unknown[q] > block.unknown[p])
+          rows_of[block.unknown[q]].push_back(block.unknown[p]);
+  const int unknowns = 3 * columns;
+  column_start.assign(unknowns + 1, 0);
+  diagonal.assign(unknowns, 0);
+  for (auto& rows : rows_of) {
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  }
+  for (int b = 0; b < columns; ++b) {
+    for (int c = 0; c < 3; ++c) {
+      column_start[3 * b + c] = static_cast<int>(row_index.size());
+      for (int a : rows_of[b]) {
+        const int last_row = a == b ? c : 2;  // upper triangle of the diagonal block
+        for (int r = 0; r <= last_row; ++r) row_index.push_back(3 * a + r);
+      }
+      diagonal[3 * b + c] = static_cast<int>(row_index.size()) - 1;
+    }
+  }
+  column_start[unknowns] = static_cast<int>(row_index.size());
+
+  for (LocalBlock& block : local) {
+    block.pair_count = 0;
+    for (int p = 0; p < block.size; ++p) {
+      for (int q = 0; q < block.size; ++q) {
+        const int a = block.unknown[p], b = block.unknown[q];
+        if (a < 0 || b < 0 || a > b || (a == b && p > q)) continue;
+        const auto& rows = rows_of[b];
+        const int rank =
+            static_cast<int>(std::lower_bound(rows.begin(), rows.end(), a) - rows.begin());
+        block.pairs[block.pair_count++] = {p, q, rank};
+      }
+    }
+  }
+}
+
+// Contributions sorted by destination column, stable in block order, so that
+// every sum is taken in the same order whatever the thread count.
+void ShellLinearization::Impl::build_gathers() {
+  auto build = [&](Gather& gather, auto for_each_part) {
+    gather.start.assign(columns + 1, 0);
+    for (size_t b = 0; b < local.size(); ++b)
+      for_each_part(local[b], [&](int column, int) { ++gather.start[column + 1]; });
+    for (int c = 0; c < columns; ++c) gather.start[c + 1] += gather.start[c];
+    gather.entries.resize(gather.start[columns]);
+    std::vector<int> next(gather.start.begin(), gather.start.end() - 1);
+    for (size_t b = 0; b < local.size(); ++b)
+      for_each_part(local[b], [&](int column, int part) {
+        gather.entries[next[column]++] = {static_cast<int>(b), part};
+      });
+  };
+  build(hessian_gather, [](const LocalBlock& block, auto add) {
+    for (int n = 0; n < block.pair_count; ++n) add(block.unknown[block.pairs[n].col], n);
+  });
+  build(gradient_gather, [](const LocalBlock& block, auto add) {
+    for (int s = 0; s < block.size; ++s)
+      if (block.unknown[s] >= 0) add(block.unknown[s], s);
+  });
+}
+
+bool ShellLinearization::Impl::evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians) {
+  parallel_for(static_cast<int>(local.size()), threads, [&](int begin, int end) {
+    double* jacobian_slots[4];
+    const double* parameters[4];
+    for (int b = begin; b < end; ++b) {
+      const LocalBlock& block = local[b];
+      double* jacobian = &jacobians[12 * b];
+      for (int s = 0; s < block.size; ++s) {
+        parameters[s] = x[block.vertices[s]].data();
+        jacobian_slots[s] = block.unknown[s] >= 0 ? jacobian + 3 * s : nullptr;
+      }
+      evaluated[b] = block.cost->Evaluate(parameters, &residuals[b],
+                                          with_jacobians ? jacobian_slots : nullptr);
+    }
+  });
+  return std::all_of(evaluated.begin(), evaluated.end(), [](char ok) { return ok != 0; });
+}
+
+double ShellLinearization::Impl::sum_local_energy() const {
+  double energy = 0;
+  for (double r : residuals) energy += 0.5 * r * r;
+  return energy;
+}
+
+// Adds the volume blocks' energy; with outputs, also their rows of J and
+// their part of the gradient.
+double ShellLinearization::Impl::add_volumes(const std::vector<Vec3>& x, Eigen::VectorXd* gradient,
+                                             Eigen::MatrixXd* volume_rows) {
+  double energy = 0;
+  std::vector<const double*> parameters;
+  std::vector<double*> jacobian_slots;
+  for (size_t c = 0; c < volumes.size(); ++c) {
+    VolumeBlock& block = volumes[c];
+    parameters.resize(block.vertices.size());
+    jacobian_slots.resize(block.vertices.size());
+    for (size_t s = 0; s < block.vertices.size(); ++s) {
+      parameters[s] = x[block.vertices[s]].data();
+      jacobian_slots[s] = unknown_of[block.vertices[s]] >= 0 ? &block.jacobian[3 * s] : nullptr;
+    }
+    double r = 0;
+    if (!block.cost->Evaluate(parameters.data(), &r, gradient ? jacobian_slots.data() : nullptr))
+      return kInfinity;
+    energy += 0.5 * r * r;
+    if (gradient == nullptr) continue;
+    volume_rows->col(c).setZero();
+    for (size_t s = 0; s < block.vertices.size(); ++s) {
+      const int u = unknown_of[block.vertices[s]];
+      if (u < 0) continue;
+      for (int d = 0; d < 3; ++d) {
+        (*volume_rows)(3 * u + d, c) = block.jacobian[3 * s + d];
+        (*gradient)[3 * u + d] += r * block.jacobian[3 * s + d];
+      }
+    }
+  }
+  return energy;
+}
+
+void ShellLinearization::Impl::assemble_hessian(double* values) const {
+  parallel_for(columns, threads, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      std::fill(values + column_start[3 * b], values + column_start[3 * b + 3], 0.0);
+      for (int e = hessian_gather.start[b]; e < hessian_gather.start[b + 1]; ++e) {
+        const Contribution& contribution = hessian_gather.entries[e];
+        const LocalBlock& block = local[contribution.block];
+        const SlotPair& pair = block.pairs[contribution.part];
+        const double* jacobian = &jacobians[12 * contribution.block];
+        const double* jr = jacobian + 3 * pair.row;
+        const double* jc = jacobian + 3 * pair.col;
+        const bool on_diagonal = block.unknown[pair.row] == b;
+        for (int c = 0; c < 3; ++c) {
+          double* column = values + column_start[3 * b + c] + 3 * pair.rank;
+          const int last_row = on_diagonal ? c : 2;
+          for (int r = 0; r <= last_row; ++r) column[r] += jr[r] * jc[c];
+        }
+      }
+    }
+  });
+}
+
+void ShellLinearization::Impl::assemble_gradient(Eigen::VectorXd& gradient) const {
+  parallel_for(columns, threads, [&](int begin, int end) {
+    for (int u = begin; u < end; ++u) {
+      double sum[3] = {0, 0, 0};
+      for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
+        const Contribution& contribution = gradient_gather.entries[e];
+        const double r = residuals[contribution.block];
+        const double* j = &jacobians[12 * contribution.block + 3 * contribution.part];
+        for (int d = 0; d < 3; ++d) sum[d] += r * j[d];
+      }
+      for (int d = 0; d < 3; ++d) gradient[3 * u + d] = sum[d];
+    }
+  });
+}
+
+ShellLinearization::ShellLinearization(const ShellModel& model, const std::vector<bool>& fixed,
+                                       int threads)
+    : impl_(std::make_unique<Impl>(model, fixed, threads)) {}
+
+ShellLinearization::~ShellLinearization() = default;
+
+int ShellLinearization::unknowns() const { return 3 * impl_->columns; }
+int ShellLinearization::unknown_of(int vertex) const {
+  const int column = impl_->unknown_of[vertex];
+  return column < 0 ? -1 : 3 * column;
+}
+int ShellLinearization::volume_count() const { return static_cast<int>(impl_->volumes.size()); }
+const std::vector<int>& ShellLinearization::column_start() const { return impl_->column_start; }
+const std::vector<int>& ShellLinearization::row_index() const { return impl_->row_index; }
+const std::vector<int>& ShellLinearization::diagonal() const { return impl_->diagonal; }
+
+void ShellLinearization::set_targets(const ShellQuantities& q) {
+  // The cost blocks point into `targets`: copy in place, never reallocate.
+  ShellQuantities& t = impl_->targets;
+  std::copy(q.lengths.begin(), q.lengths.end(), t.lengths.begin());
+  std::copy(q.angles.begin(), q.angles.end(), t.angles.begin());
+  std::copy(q.volumes.begin(), q.volumes.end(), t.volumes.begin());
+}
+
+double ShellLinearization::energy(const std::vector<Vec3>& x) {
+  if (!impl_->evaluate_blocks(x, false)) return kInfinity;
+  const double energy = impl_->sum_local_energy() + impl_->add_volumes(x, nullptr, nullptr);
+  return std::isfinite(energy) ? energy : kInfinity;
+}
+
+double ShellLinearization::linearize(const std::vector<Vec3>& x, double* hessian,
+                                     Eigen::VectorXd& gradient, Eigen::MatrixXd& volume_rows) {
+  if (!impl_->evaluate_blocks(x, true)) return kInfinity;
+  gradient.resize(unknowns());
+  volume_rows.resize(unknowns(), volume_count());
+  impl_->assemble_hessian(hessian);
+  impl_->assemble_gradient(gradient);
+  const double energy = impl_->sum_local_energy() + impl_->add_volumes(x, &gradient, &volume_rows);
+  return std::isfinite(energy) ? energy : kInfinity;
+}
+
+}  // namespace shellmorph

@@ -1,0 +1,53 @@
+// The shell energy's residual blocks (Ceres cost functions) and their
+// linearization, assembled straight into a fixed sparsity pattern: the upper
+// triangle of J^T J of the edge and wedge blocks, the gradient J^T r, and one
+// dense column of J^T per closed component's volume block (which touches
+// every vertex of it and so stays out of the sparse matrix).
+#pragma once
+
+#include "shell.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <vector>
+
+namespace shellmorph {
+
+class ShellLinearization {
+ public:
+  //! \param fixed    per vertex: not an unknown
+  //! \param threads  evaluation threads; the results do not depend on it
+  ShellLinearization(const ShellModel& model, const std::vector<bool>& fixed, int threads);
+  ~ShellLinearization();
+
+  //! 3 x the free vertices.
+  int unknowns() const;
+  //! The first unknown of a vertex's three, or -1 when it is fixed.
+  int unknown_of(int vertex) const;
+  int volume_count() const;
+
+  //! The pattern of J^T J's upper triangle in compressed columns.
+  const std::vector<int>& column_start() const;
+  const std::vector<int>& row_index() const;
+  //! Index of each diagonal entry in the pattern's values.
+  const std::vector<int>& diagonal() const;
+
+  //! The targets every block compares against from now on.
+  void set_targets(const ShellQuantities& targets);
+
+  //! E(x); infinity when a block cannot be evaluated (a collapsed triangle).
+  double energy(const std::vector<Vec3>& x);
+
+  //! E(x) and its linearization: J^T J of the local blocks into `hessian`
+  //! (pattern order), J^T r into `gradient`, the volume blocks' rows of J into
+  //! the columns of `volume_rows`. Infinity as for energy().
+  double linearize(const std::vector<Vec3>& x, double* hessian, Eigen::VectorXd& gradient,
+                   Eigen::MatrixXd& volume_rows);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace shellmorph
