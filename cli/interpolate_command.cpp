@@ -46,6 +46,8 @@ const char* const kHelp =
     "%s"
     "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
     "                     needs more is solved in substeps from the previous one\n"
+    "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"
+    "                     frame with stock Ceres instead, for comparison (slower)\n"
     "  --threads N        threads evaluating the energy; 0 = one per core (default);\n"
     "                     the output is the same for every N\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
@@ -102,6 +104,14 @@ int parse_frames(const std::string& text, const InterpolateSettings& s) {
   }
 }
 
+SolverBackend parse_backend(const std::string& text) {
+  if (text == "shellmorph") return SolverBackend::shellmorph;
+  if (text == "ceres-cgnr") return SolverBackend::ceres_cgnr;
+  if (text == "ceres-cholesky") return SolverBackend::ceres_sparse_normal_cholesky;
+  throw UsageError("--solver: unknown solver '" + text +
+                   "' (expected shellmorph, ceres-cgnr or ceres-cholesky)");
+}
+
 InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
   InterpolateSettings s;
   OptionReader reader(args);
@@ -125,6 +135,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--max-iterations", text)) {
       s.interpolation.solver.max_iterations = parse_integer("--max-iterations", text, 1, 100000);
+    } else if (reader.value("--solver", text)) {
+      s.interpolation.solver.backend = parse_backend(text);
     } else if (reader.value("--threads", text)) {
       s.interpolation.solver.threads = parse_integer("--threads", text, 0, 1024);
     } else if (reader.flag("--no-extrapolate")) {

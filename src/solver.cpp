@@ -1,5 +1,6 @@
 #include "solver.h"
 
+#include "ceres_backend.h"
 #include "errors.h"
 #include "linearization.h"
 #include "parallel.h"
@@ -268,13 +269,17 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
 }
 
 FrameSolver::FrameSolver(const ShellModel& model, const std::vector<bool>& fixed,
-                         double length_scale, const SolverOptions& options)
-    : impl_(std::make_unique<Impl>(model, fixed, length_scale, options)) {}
+                         double length_scale, const SolverOptions& options) {
+  if (options.backend == SolverBackend::shellmorph)
+    impl_ = std::make_unique<Impl>(model, fixed, length_scale, options);
+  else
+    reference_ = std::make_unique<CeresFrameSolver>(model, fixed, options);
+}
 
 FrameSolver::~FrameSolver() = default;
 
 FrameResult FrameSolver::solve(const ShellQuantities& targets, std::vector<Vec3>& positions) {
-  return impl_->solve(targets, positions);
+  return impl_ ? impl_->solve(targets, positions) : reference_->solve(targets, positions);
 }
 
 }  // namespace shellmorph

@@ -14,7 +14,18 @@
 
 namespace shellmorph {
 
+class CeresFrameSolver;
+
+//! Which solver runs each frame.
+enum class SolverBackend {
+  shellmorph,                   //!< LM, CHOLMOD with reused factors, Woodbury volume rows
+  ceres_cgnr,                   //!< ceres::Solve, CGNR with the SUBSET preconditioner
+  ceres_sparse_normal_cholesky  //!< ceres::Solve, SPARSE_NORMAL_CHOLESKY (volume makes it dense)
+};
+
 struct SolverOptions {
+  //! The solver; the Ceres ones are references for benchmarks and tests.
+  SolverBackend backend = SolverBackend::shellmorph;
   //! Iterations (accepted or rejected steps) per solve; a frame whose solve
   //! does not converge within them is split into substeps.
   int max_iterations = 30;
@@ -68,7 +79,8 @@ class FrameSolver {
 
  private:
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;                   //!< the shellmorph backend
+  std::unique_ptr<CeresFrameSolver> reference_;  //!< or a Ceres one
 };
 
 }  // namespace shellmorph

@@ -1,0 +1,93 @@
+// The solver against stock Ceres on the same cost blocks: the same frames,
+// the same energies (the man page documents this tolerance), and the
+// properties the solver promises.
+
+#include "solver.h"
+#include "animation.h"
+#include "errors.h"
+#include "keyframes.h"
+#include "mesh_io.h"
+#include "test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace shellmorph {
+namespace {
+
+const std::string kSamples = SHELLMORPH_SAMPLES_DIR;
+
+Interpolation run(const MeshFile& a, const MeshFile& b, const std::vector<int>& pins,
+                  SolverBackend backend, int frames) {
+  InterpolationOptions options;
+  options.frames = frames;
+  options.solver.backend = backend;
+  return interpolate(a.mesh, b.mesh, pins, options);
+}
+
+TEST(Solver, MatchesStockCeresFrameByFrame) {
+  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
+  const MeshFile bent = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
+  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  const Interpolation ours = run(straight, bent, pins, SolverBackend::shellmorph, 7);
+  const Interpolation ceres = run(straight, bent, pins, SolverBackend::ceres_cgnr, 7);
+  ASSERT_EQ(ours.reports.size(), ceres.reports.size());
+  for (size_t k = 0; k < ours.reports.size(); ++k) {
+    const double e = ours.reports[k].solve.final_energy;
+    const double reference = ceres.reports[k].solve.final_energy;
+    EXPECT_TRUE(ours.reports[k].solve.converged) << k;
+    // Documented: within 1 % of the reference energy (plus 1e-9).
+    EXPECT_NEAR(e, reference, 0.01 * reference + 1e-9) << "frame " << k + 1;
+    double squared = 0;
+    for (size_t v = 0; v < straight.mesh.positions.size(); ++v)
+      squared += (ours.frames[k + 1][v] - ceres.frames[k + 1][v]).squaredNorm();
+    EXPECT_LT(std::sqrt(squared / straight.mesh.positions.size()), 1e-4 * 4.0) << "frame " << k + 1;
+  }
+}
+
+TEST(Solver, VolumeRowIsHandledExactlyOnThePulledBox) {
+  // The pulled box changes volume; with the volume term much stiffer than
+  // the others the frames' volumes follow the linear targets closely, as
+  // with the dense Ceres solve.
+  const TriangleMesh box = unit_box();
+  TriangleMesh pulled = box;
+  for (Vec3& p : pulled.positions)
+    if (p.x() == 1.0) p.x() = 1.5;
+  const MeshFile a = make_mesh_file("box", box), b = make_mesh_file("pulled", pulled);
+  for (SolverBackend backend :
+       {SolverBackend::shellmorph, SolverBackend::ceres_sparse_normal_cholesky}) {
+    InterpolationOptions options;
+    options.frames = 5;
+    options.solver.backend = backend;
+    const Interpolation result = interpolate(a.mesh, b.mesh, {0, 2, 4, 6}, options);
+    const ShellModel model(box, {&pulled}, options.stiffness);
+    for (int k = 1; k < 4; ++k) {
+      const ShellQuantities q = measure_shell(model.topology(), result.frames[k]);
+      EXPECT_NEAR(q.volumes[0], 1.0 + 0.5 * k / 4.0, 1e-4) << k;
+    }
+  }
+}
+
+TEST(Solver, RejectsInvalidOptions) {
+  const TriangleMesh box = unit_box();
+  const ShellModel model(box, {&box}, Stiffness{});
+  SolverOptions options;
+  options.max_iterations = 0;
+  EXPECT_THROW(FrameSolver(model, std::vector<bool>(8, false), 1.0, options), SolverError);
+  EXPECT_THROW(FrameSolver(model, std::vector<bool>(8, false), 0.0, SolverOptions{}), SolverError);
+}
+
+TEST(Solver, StopsAtOnceWhenEveryVertexIsFixed) {
+  const TriangleMesh box = unit_box();
+  const ShellModel model(box, {&box}, Stiffness{});
+  FrameSolver solver(model, std::vector<bool>(8, true), 1.0);
+  std::vector<Vec3> x = box.positions;
+  const FrameResult r = solver.solve(model.targets({0.0}), x);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.factorizations, 0);
+  EXPECT_EQ(x, box.positions);
+}
+
+}  // namespace
+}  // namespace shellmorph
