@@ -19,15 +19,17 @@ run() {
   "$tool" interpolate "$@" --frames "$frames" -o "$work/$name.glb" -v 2>"$work/$name.log"
   end=$(date +%s.%N)
   awk -v name="$name" -v wall="$(echo "$end - $start" | bc)" '
-    /^frame/ { split($4, i, "="); split($5, f, "="); s = $NF; sub("s", "", s)
-               n++; it += i[2]; fa += f[2]; sec += s
-               if (i[2] > maxit) maxit = i[2]; if (s > maxs) maxs = s }
-    END { printf "%-10s %6d %8.2f %6d %10.2f %8.3f %8.3f %8.2f\n", name, n, it / n, maxit, fa / n, sec / n, maxs, wall }' \
+    /^frame/ { for (f = 1; f <= NF; ++f) { split($f, kv, "="); value[kv[1]] = kv[2] }
+               s = $NF; sub("s", "", s)
+               n++; it += value["iterations"]; fa += value["factorizations"]; cg += value["cg"]
+               sec += s
+               if (value["iterations"] > maxit) maxit = value["iterations"]; if (s > maxs) maxs = s }
+    END { printf "%-10s %6d %8.2f %6d %10.2f %6.1f %8.3f %8.3f %8.2f\n", name, n, it / n, maxit, fa / n, cg / n, sec / n, maxs, wall }' \
     "$work/$name.log"
 }
 
 echo "$frames frames ($((frames - 2)) solved); s/frame: solve time per frame; wall_s: whole run with I/O"
-printf "%-10s %6s %8s %6s %10s %8s %8s %8s\n" case frames iters max_it factoriz s/frame max_s wall_s
+printf "%-10s %6s %8s %6s %10s %6s %8s %8s %8s\n" case frames iters max_it factoriz cg s/frame max_s wall_s
 run box "$here/samples/box.obj" "$here/samples/box_pulled.obj" --pins "$here/samples/box_pins.txt"
 run tube90 "$here/samples/tube.obj" "$here/samples/tube_bent90.obj" --pins "$here/samples/tube_pins.txt"
 run tube180 "$here/samples/tube.obj" "$here/samples/tube_bent180.obj" --pins "$here/samples/tube_pins.txt"
