@@ -78,9 +78,7 @@ CeresFrameSolver::~CeresFrameSolver() = default;
 
 FrameResult CeresFrameSolver::solve(const ShellQuantities& targets, std::vector<Vec3>& positions) {
   Impl& s = *impl_;
-  std::copy(targets.lengths.begin(), targets.lengths.end(), s.targets.lengths.begin());
-  std::copy(targets.angles.begin(), targets.angles.end(), s.targets.angles.begin());
-  std::copy(targets.volumes.begin(), targets.volumes.end(), s.targets.volumes.begin());
+  copy_in_place(targets, s.targets);
   for (size_t v = 0; v < positions.size(); ++v)
     for (int d = 0; d < 3; ++d) s.coordinates[3 * v + d] = positions[v][d];
 

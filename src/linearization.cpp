@@ -297,11 +297,7 @@ const std::vector<int>& ShellLinearization::row_index() const { return impl_->ro
 const std::vector<int>& ShellLinearization::diagonal() const { return impl_->diagonal; }
 
 void ShellLinearization::set_targets(const ShellQuantities& q) {
-  // The cost blocks point into `targets`: copy in place, never reallocate.
-  ShellQuantities& t = impl_->targets;
-  std::copy(q.lengths.begin(), q.lengths.end(), t.lengths.begin());
-  std::copy(q.angles.begin(), q.angles.end(), t.angles.begin());
-  std::copy(q.volumes.begin(), q.volumes.end(), t.volumes.begin());
+  copy_in_place(q, impl_->targets);
 }
 
 double ShellLinearization::energy(const std::vector<Vec3>& x) {

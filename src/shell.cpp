@@ -108,6 +108,12 @@ ShellQuantities measure_shell(const ShellTopology& topology, const std::vector<V
   return q;
 }
 
+void copy_in_place(const ShellQuantities& from, ShellQuantities& to) {
+  std::copy(from.lengths.begin(), from.lengths.end(), to.lengths.begin());
+  std::copy(from.angles.begin(), from.angles.end(), to.angles.begin());
+  std::copy(from.volumes.begin(), from.volumes.end(), to.volumes.begin());
+}
+
 ShellModel::ShellModel(const TriangleMesh& rest, const std::vector<const TriangleMesh*>& examples,
                        const Stiffness& stiffness)
     : topology_(build_topology(rest)), rest_(measure_shell(topology_, rest.positions)) {

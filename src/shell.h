@@ -45,6 +45,10 @@ struct ShellQuantities {
 
 ShellQuantities measure_shell(const ShellTopology& topology, const std::vector<Vec3>& positions);
 
+//! Copies `from` into `to` element by element, keeping `to`'s storage (cost
+//! blocks point into it). \pre both have the same sizes
+void copy_in_place(const ShellQuantities& from, ShellQuantities& to);
+
 //! Stiffness of the three terms. Only their ratios shape the result; the
 //! defaults were chosen by measurement on bent tubes (see the README).
 struct Stiffness {
