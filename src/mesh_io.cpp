@@ -664,13 +664,28 @@ void check_off_face(const std::string& path, const DataLine& line, long long fac
   }
 }
 
-//! Only plain ASCII "OFF" is checked; its variants (COFF, NOFF, binary...)
-//! are left to OpenMesh alone. A truncated file matters most: OpenMesh then
-//! reads uninitialized vertex numbers and still succeeds.
+//! The ASCII OFF header words with the layout checked below: [ST][C][N][4]OFF
+//! (texture coordinates, colors, normals or a fourth coordinate after x y z).
+bool is_checked_off_header(std::string_view word) {
+  for (const std::string_view prefix : {"ST", "C", "N", "4"}) {
+    if (word.substr(0, prefix.size()) == prefix) word.remove_prefix(prefix.size());
+  }
+  return word == "OFF";
+}
+
+//! ASCII OFF and its variants are checked before OpenMesh reads them. A
+//! truncated file matters most: OpenMesh then reads uninitialized vertex
+//! numbers and still succeeds. A header word it half understands ("OFFx")
+//! makes it reserve memory for whatever numbers follow.
 void check_off_text(const std::string& path) {
   const std::string text = read_whole_file(path);  // the lines point into it
   const std::vector<DataLine> lines = off_data_lines(text);
-  if (lines.empty() || lines[0].words[0] != "OFF") return;
+  if (lines.empty() || lines[0].words[0].find("OFF") == std::string_view::npos) return;
+  if (!is_checked_off_header(lines[0].words[0])) {
+    throw InputError(line_of(path, lines[0].number) + ": '" +
+                     std::string(lines[0].words[0].substr(0, 40)) +
+                     "' is not a supported OFF header (expected OFF, COFF, NOFF, STOFF or 4OFF)");
+  }
   const std::array<long long, 3> counts = off_counts(path, lines);
   const std::size_t next = 2;
   const long long available = static_cast<long long>(lines.size() - next);

@@ -140,6 +140,7 @@ FILES = {
     "cut_face.obj": obj()[:obj().index("f ") + 6] + "\n",
     "slash_face.obj": obj().replace("f 1 3 4 2", "f /1 3//2 4 2"),
     "cut.off": off()[:off().index("4 0 2")],
+    "bad_header.off": off().replace("OFF\n8 6 0", "OFFx 0\n4000000000 6 0"),
     "cut.ply": ply_ascii()[:ply_ascii().index("end_header") + 40],
     "cut_binary.ply": ply_binary()[:-30],
     "cut_header.ply": ply_ascii()[:ply_ascii().index("element face")],
