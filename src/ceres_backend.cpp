@@ -20,35 +20,21 @@ struct CeresFrameSolver::Impl {
   std::vector<double> coordinates;  //!< the parameter blocks, 3 per vertex
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> local_blocks;
-  std::vector<std::vector<int>> volume_vertices;
 
   Impl(const ShellModel& m, const std::vector<bool>& f, const SolverOptions& o)
       : model(m), fixed(f), options(o), targets(m.rest()) {
     const ShellTopology& topology = model.topology();
-    const ShellWeights& w = model.weights();
     coordinates.assign(3 * topology.vertex_count, 0.0);
     auto vertex = [&](int v) { return &coordinates[3 * v]; };
     for (int v = 0; v < topology.vertex_count; ++v) problem.AddParameterBlock(vertex(v), 3);
-    for (size_t e = 0; e < topology.edges.size(); ++e) {
-      const Edge& edge = topology.edges[e];
-      local_blocks.push_back(
-          problem.AddResidualBlock(EdgeLengthCost::Create(w.stretch[e], &targets.lengths[e]),
-                                   nullptr, vertex(edge.i), vertex(edge.j)));
-    }
-    for (size_t i = 0; i < topology.wedges.size(); ++i) {
-      const Wedge& wedge = topology.wedges[i];
-      local_blocks.push_back(problem.AddResidualBlock(
-          DihedralAngleCost::Create(w.bend[i], &targets.angles[i]), nullptr, vertex(wedge.i),
-          vertex(wedge.j), vertex(wedge.k), vertex(wedge.l)));
-    }
-    for (size_t c = 0; c < topology.closed_components.size(); ++c) {
-      const std::vector<int> vertices = component_vertices(topology.closed_components[c]);
-      std::vector<double*> blocks;
-      for (int v : vertices) blocks.push_back(vertex(v));
-      problem.AddResidualBlock(VolumeCost::Create(topology.closed_components[c], vertices,
-                                                  w.volume[c], &targets.volumes[c]),
-                               nullptr, blocks);
-    }
+    make_cost_blocks(
+        model, targets,
+        [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind kind) {
+          std::vector<double*> blocks;
+          for (int v : vertices) blocks.push_back(vertex(v));
+          const ceres::ResidualBlockId id = problem.AddResidualBlock(cost, nullptr, blocks);
+          if (kind != BlockKind::volume) local_blocks.push_back(id);
+        });
     for (int v = 0; v < topology.vertex_count; ++v)
       if (fixed[v]) problem.SetParameterBlockConstant(vertex(v));
   }

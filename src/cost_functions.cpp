@@ -91,4 +91,27 @@ bool VolumeCost::Evaluate(double const* const* x, double* residual, double** jac
   return std::isfinite(residual[0]);
 }
 
+void make_cost_blocks(
+    const ShellModel& model, const ShellQuantities& targets,
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
+  const ShellTopology& topology = model.topology();
+  const ShellWeights& w = model.weights();
+  for (size_t e = 0; e < topology.edges.size(); ++e) {
+    const Edge& edge = topology.edges[e];
+    add(EdgeLengthCost::Create(w.stretch[e], &targets.lengths[e]), {edge.i, edge.j},
+        BlockKind::edge);
+  }
+  for (size_t i = 0; i < topology.wedges.size(); ++i) {
+    const Wedge& wedge = topology.wedges[i];
+    add(DihedralAngleCost::Create(w.bend[i], &targets.angles[i]),
+        {wedge.i, wedge.j, wedge.k, wedge.l}, BlockKind::wedge);
+  }
+  for (size_t c = 0; c < topology.closed_components.size(); ++c) {
+    const std::vector<int> vertices = component_vertices(topology.closed_components[c]);
+    add(VolumeCost::Create(topology.closed_components[c], vertices, w.volume[c],
+                           &targets.volumes[c]),
+        vertices, BlockKind::volume);
+  }
+}
+
 }  // namespace shellmorph

@@ -4,10 +4,12 @@
 #pragma once
 
 #include "mesh.h"
+#include "shell.h"
 
 #include <ceres/cost_function.h>
 #include <ceres/sized_cost_function.h>
 
+#include <functional>
 #include <vector>
 
 namespace shellmorph {
@@ -66,5 +68,15 @@ class VolumeCost final : public ceres::CostFunction {
 
 //! The sorted vertex numbers of a component's triangles.
 std::vector<int> component_vertices(const std::vector<Triangle>& triangles);
+
+enum class BlockKind { edge, wedge, volume };
+
+//! Creates every residual block of the model, reading its targets from
+//! `targets` (which must outlive the blocks), in a fixed order: edges,
+//! wedges, closed components. `add` takes ownership of each cost function
+//! and gets the mesh vertices of its parameter blocks, in order.
+void make_cost_blocks(
+    const ShellModel& model, const ShellQuantities& targets,
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add);
 
 }  // namespace shellmorph

@@ -85,30 +85,23 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
   for (int v = 0; v < topology.vertex_count; ++v)
     if (!fixed.at(v)) unknown_of[v] = columns++;
 
-  const ShellWeights& w = model.weights();
-  for (size_t e = 0; e < topology.edges.size(); ++e) {
-    LocalBlock block;
-    block.cost.reset(EdgeLengthCost::Create(w.stretch[e], &targets.lengths[e]));
-    block.size = 2;
-    block.vertices = {topology.edges[e].i, topology.edges[e].j, -1, -1};
-    local.push_back(std::move(block));
-  }
-  for (size_t i = 0; i < topology.wedges.size(); ++i) {
-    const Wedge& wedge = topology.wedges[i];
-    LocalBlock block;
-    block.cost.reset(DihedralAngleCost::Create(w.bend[i], &targets.angles[i]));
-    block.size = 4;
-    block.vertices = {wedge.i, wedge.j, wedge.k, wedge.l};
-    local.push_back(std::move(block));
-  }
-  for (size_t c = 0; c < topology.closed_components.size(); ++c) {
-    VolumeBlock block;
-    block.vertices = component_vertices(topology.closed_components[c]);
-    block.cost.reset(VolumeCost::Create(topology.closed_components[c], block.vertices, w.volume[c],
-                                        &targets.volumes[c]));
-    block.jacobian.resize(3 * block.vertices.size());
-    volumes.push_back(std::move(block));
-  }
+  make_cost_blocks(
+      model, targets,
+      [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind kind) {
+        if (kind == BlockKind::volume) {
+          VolumeBlock block;
+          block.cost.reset(cost);
+          block.vertices = vertices;
+          block.jacobian.resize(3 * vertices.size());
+          volumes.push_back(std::move(block));
+          return;
+        }
+        LocalBlock block;
+        block.cost.reset(cost);
+        block.size = static_cast<int>(vertices.size());
+        std::copy(vertices.begin(), vertices.end(), block.vertices.begin());
+        local.push_back(std::move(block));
+      });
   for (LocalBlock& block : local)
     for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
   residuals.resize(local.size());
@@ -296,9 +289,7 @@ const std::vector<int>& ShellLinearization::column_start() const { return impl_-
 const std::vector<int>& ShellLinearization::row_index() const { return impl_->row_index; }
 const std::vector<int>& ShellLinearization::diagonal() const { return impl_->diagonal; }
 
-void ShellLinearization::set_targets(const ShellQuantities& q) {
-  copy_in_place(q, impl_->targets);
-}
+void ShellLinearization::set_targets(const ShellQuantities& q) { copy_in_place(q, impl_->targets); }
 
 double ShellLinearization::energy(const std::vector<Vec3>& x) {
   if (!impl_->evaluate_blocks(x, false)) return kInfinity;
