@@ -190,6 +190,24 @@ void check_output(const InterpolateSettings& s) {
                       ")");
 }
 
+//! One note naming the frames whose step from the previous frame had to be
+//! split to converge: what was done, and how to avoid it.
+void report_substeps(const std::vector<FrameReport>& reports) {
+  std::vector<int> split;
+  int most = 0;
+  for (const FrameReport& r : reports) {
+    if (r.solves <= 1) continue;
+    split.push_back(r.frame);
+    most = std::max(most, r.solves);
+  }
+  if (split.empty()) return;
+  std::fprintf(stderr,
+               "note: %s %s %s solved in substeps from the previous frame (up to %d solves): the "
+               "step was too large to solve at once; more --frames avoid this\n",
+               split.size() == 1 ? "frame" : "frames", format_frame_list(split).c_str(),
+               split.size() == 1 ? "was" : "were", most);
+}
+
 void report_frame(const FrameReport& report, int frames, bool verbose, bool progress) {
   if (!report.solve.converged) {
     if (progress) std::fprintf(stderr, "\n");
@@ -239,6 +257,7 @@ int run_interpolate(const std::vector<std::string>& args) {
       interpolate(source.mesh, target.mesh, pins, s.interpolation,
                   [&](const FrameReport& r) { report_frame(r, frames, s.verbose, progress); });
   if (progress) std::fprintf(stderr, "\r\033[K");
+  report_substeps(animation.reports);
   const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
   if (!crossing.empty())
     std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",

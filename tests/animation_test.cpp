@@ -60,7 +60,7 @@ INSTANTIATE_TEST_SUITE_P(Samples, BentTube,
                          ::testing::Values(TubeCase{"tube_bent180.obj", "tube_bent90.obj"},
                                            TubeCase{"tube_bent90.obj", "tube_bent45.obj"}),
                          [](const ::testing::TestParamInfo<TubeCase>& info) {
-                           std::string name = info.param.bent;  // "tube_bent180.obj"
+                           std::string name = info.param.bent;      // "tube_bent180.obj"
                            return name.substr(5, name.size() - 9);  // "bent180"
                          });
 
@@ -145,6 +145,28 @@ TEST(Animation, WithoutPinsFramesFollowTheRigidInterpolation) {
                   1e-6);
     }
   }
+}
+
+}  // namespace
+}  // namespace shellmorph
+
+namespace shellmorph {
+namespace {
+
+TEST(Animation, LargeStepsAreSolvedInSubsteps) {
+  // Straight to 90 degrees of a 180-degree bend in one frame: too far for one
+  // solve from the straight tube, fine in halves.
+  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
+  const MeshFile bent = load_keyframe(kSamples + "/tube_bent180.obj", &straight);
+  const MeshFile exact = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
+  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  InterpolationOptions options;
+  options.frames = 3;
+  const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
+  ASSERT_EQ(result.reports.size(), 1u);
+  EXPECT_GT(result.reports[0].solves, 1);
+  EXPECT_TRUE(result.reports[0].solve.converged);
+  EXPECT_LT(rms_distance(result.frames[1], exact.mesh.positions) / kTubeLength, 0.01);
 }
 
 }  // namespace
