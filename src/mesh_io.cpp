@@ -746,7 +746,9 @@ void check_ply_header_line(const std::string& path, int line,
 void check_ply_header(const std::string& path) {
   const std::string bytes = read_whole_file(path);
   if (bytes.compare(0, 3, "ply") != 0) return;  // not PLY at all: OpenMesh says so
-  const std::size_t end = bytes.find("\nend_header");
+  // The line must be exactly "end_header": OpenMesh loops on "end_header\0...".
+  std::size_t end = bytes.find("\nend_header\n");
+  if (end == std::string::npos) end = bytes.find("\nend_header\r\n");
   if (end == std::string::npos) {
     throw InputError(path +
                      ": the PLY header has no 'end_header' line (expected a complete "
