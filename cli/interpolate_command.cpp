@@ -4,18 +4,23 @@
 #include "commands.h"
 #include "errors.h"
 #include "frame_export.h"
+#include "frame_log.h"
 #include "gltf_writer.h"
 #include "keyframes.h"
 #include "mesh_check.h"
 #include "mesh_io.h"
+#include "progress.h"
+#include "stdin_input.h"
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 namespace shellmorph::cli {
 namespace {
@@ -26,10 +31,13 @@ const char* const kHelp =
     "Solves the frames between SOURCE (t = 0) and TARGET (t = 1), two meshes with\n"
     "the same vertices and faces (OBJ, OFF, PLY, STL, glTF or GLB), and writes one\n"
     "glTF animation: the source as base mesh, one morph target per further frame,\n"
-    "and an animation that shows frame k at time k/fps.\n"
+    "and an animation that shows frame k at time k/fps. SOURCE or TARGET may be\n"
+    "'-', standard input, in the format of --input-format.\n"
     "\n"
     "options:\n"
-    "  -o, --output OUT   the animation; .glb (binary) or .gltf (JSON, embedded data)\n"
+    "  -o, --output OUT   the animation; .glb (binary) or .gltf (JSON, embedded data);\n"
+    "                     '-' writes GLB to standard output\n"
+    "  --input-format F   the format of an input given as '-': obj, off, ply, stl, glb\n"
     "  --pins FILE        vertices that follow the keyframes linearly: 0-based\n"
     "                     indices, a-b ranges, # comments; may be repeated\n"
     "  --frames N         frames including both keyframes, 2 to 257 in one file\n"
@@ -46,12 +54,17 @@ const char* const kHelp =
     "%s"
     "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
     "                     needs more is solved in substeps from the previous one\n"
+    "  --ease CURVE       timing: linear (default), in, out, in-out, or a CSS cubic\n"
+    "                     Bezier x1,y1,x2,y2; maps frame k/(N-1) to the time t\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"
     "                     frame with stock Ceres instead, for comparison (slower)\n"
     "  --threads N        threads evaluating the energy; 0 = one per core (default);\n"
     "                     the output is the same for every N\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
     "                     motion of the previous two\n"
+    "  --log FILE         one JSON line per frame and one with totals ('-': stdout);\n"
+    "                     see LOG FORMAT in shellmorph(1)\n"
+    "  -q, --quiet        print nothing but errors (no progress, notes or warnings)\n"
     "  -v, --verbose      one line per frame on stderr: iterations, energy, time\n"
     "  -h, --help         this text\n"
     "\n"
@@ -72,6 +85,9 @@ struct InterpolateSettings {
   double fps = 24;            //!< animation frames per second
   bool volume_given = false;  //!< the user chose nu (warn if it cannot apply)
   bool verbose = false;       //!< per-frame lines on stderr
+  bool quiet = false;         //!< --quiet: errors only on stderr
+  std::string log;            //!< --log: JSON lines file, "-" for stdout, or empty
+  std::string input_format;   //!< --input-format: the format of an input "-"
   MeshSelection selection;    //!< --mesh, --primitive: which glTF mesh to read
   int split_every = 0;        //!< --split-every: targets per file; 0: one file
   std::string frames_dir;     //!< --frames-dir: one mesh file per frame, or empty
@@ -112,6 +128,22 @@ SolverBackend parse_backend(const std::string& text) {
                    "' (expected shellmorph, ceres-cgnr or ceres-cholesky)");
 }
 
+//! Standard input and output can each carry one thing.
+void check_streams(const InterpolateSettings& s) {
+  if (s.source == "-" && s.target == "-")
+    throw UsageError("interpolate: SOURCE and TARGET cannot both be '-' (standard input)");
+  const bool reads_stdin = s.source == "-" || s.target == "-";
+  if (reads_stdin && s.input_format.empty())
+    throw UsageError("interpolate: an input '-' needs --input-format obj|off|ply|stl|glb");
+  if (!reads_stdin && !s.input_format.empty())
+    throw UsageError("--input-format: applies only to an input given as '-'");
+  if (s.output == "-" && s.log == "-")
+    throw UsageError("--log -: standard output already carries the GLB of -o -");
+  if (s.output == "-" && s.split_every > 0)
+    throw UsageError("--split-every: cannot split -o - (standard output is one file)");
+  if (s.quiet && s.verbose) throw UsageError("--quiet and --verbose contradict each other");
+}
+
 InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
   InterpolateSettings s;
   OptionReader reader(args);
@@ -135,6 +167,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--max-iterations", text)) {
       s.interpolation.solver.max_iterations = parse_integer("--max-iterations", text, 1, 100000);
+    } else if (reader.value("--ease", text)) {
+      s.interpolation.timing = Easing::parse(text);
     } else if (reader.value("--solver", text)) {
       s.interpolation.solver.backend = parse_backend(text);
     } else if (reader.value("--threads", text)) {
@@ -143,6 +177,15 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.interpolation.extrapolate = false;
     } else if (reader.flag("--verbose", "-v")) {
       s.verbose = true;
+    } else if (reader.flag("--quiet", "-q")) {
+      s.quiet = true;
+    } else if (reader.value("--log", text)) {
+      s.log = text;
+    } else if (reader.value("--input-format", text)) {
+      if (!is_stdin_format(text))
+        throw UsageError("--input-format: unknown format '" + text +
+                         "' (expected obj, off, ply, stl or glb)");
+      s.input_format = text;
     } else if (reader.value("--split-every", text)) {
       s.split_every = parse_integer("--split-every", text, 1, kMaxMorphTargets);
     } else if (reader.value("--frames-dir", text)) {
@@ -163,10 +206,11 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
                      " files; see 'shellmorph interpolate --help')");
   s.source = positionals[0];
   s.target = positionals[1];
+  check_streams(s);
   if (s.output.empty() && s.frames_dir.empty())
     throw UsageError("interpolate: missing -o OUT.glb or -o OUT.gltf (or --frames-dir DIR)");
   const std::string ext = lower_extension(s.output);
-  if (!s.output.empty() && ext != ".glb" && ext != ".gltf")
+  if (!s.output.empty() && s.output != "-" && ext != ".glb" && ext != ".gltf")
     throw UsageError(s.output + ": unsupported output format '" + ext +
                      "' (expected .glb or .gltf)");
   if (frames_given) s.interpolation.frames = parse_frames(frames_text, s);
@@ -177,6 +221,12 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
 //! cannot be created.
 void check_output(const InterpolateSettings& s) {
   namespace fs = std::filesystem;
+  if (s.output == "-") {
+    if (isatty(STDOUT_FILENO))
+      throw UsageError(
+          "-o -: standard output is a terminal (expected a pipe or a file for the GLB)");
+    return;
+  }
   std::error_code ec;
   for (const std::string& input : {s.source, s.target})
     if (fs::equivalent(s.output, input, ec))
@@ -208,9 +258,27 @@ void report_substeps(const std::vector<FrameReport>& reports) {
                split.size() == 1 ? "was" : "were", most);
 }
 
-void report_frame(const FrameReport& report, int frames, bool verbose, bool progress) {
-  if (!report.solve.converged) {
-    if (progress) std::fprintf(stderr, "\n");
+//! Loads a keyframe; "-" is standard input, spooled to a temporary file.
+MeshFile load_input(const std::string& path, const MeshFile* reference,
+                    const InterpolateSettings& s) {
+  if (path != "-") return load_keyframe(path, reference, s.selection);
+  const TemporaryFile spooled(s.input_format);
+  spool_stdin(spooled);
+  try {
+    MeshFile file = load_keyframe(spooled.path(), reference, s.selection);
+    file.path = "-";
+    return file;
+  } catch (const TopologyError& e) {
+    throw TopologyError(name_as_stdin(e.what(), spooled.path()));
+  } catch (const InputError& e) {
+    throw InputError(name_as_stdin(e.what(), spooled.path()));
+  }
+}
+
+void report_frame(const FrameReport& report, int frames, bool verbose, bool quiet,
+                  ProgressBar* progress) {
+  if (!report.solve.converged && !quiet) {
+    if (progress) progress->interrupt();
     std::fprintf(stderr,
                  "warning: frame %d (t = %.4g) did not converge: %s after %d iterations in %d "
                  "substeps (energy %.6g)\n",
@@ -227,8 +295,6 @@ void report_frame(const FrameReport& report, int frames, bool verbose, bool prog
         report.solve.preconditioned_iterations, report.solve.solve_seconds,
         report.solve.evaluation_seconds, report.solve.initial_energy, report.solve.final_energy,
         report.seconds);
-  } else if (progress) {
-    std::fprintf(stderr, "\rframe %d of %d", report.frame + 1, frames);
   }
 }
 
@@ -242,36 +308,58 @@ int run_interpolate(const std::vector<std::string>& args) {
     return 0;
   }
   check_output(s);
-  const MeshFile source = load_keyframe(s.source, nullptr, s.selection);
-  const MeshFile target = load_keyframe(s.target, &source, s.selection);
-  if (const std::string unkept = unkept_warning(source); !unkept.empty())
+  const MeshFile source = load_input(s.source, nullptr, s);
+  const MeshFile target = load_input(s.target, &source, s);
+  if (const std::string unkept = unkept_warning(source); !unkept.empty() && !s.quiet)
     std::fprintf(stderr, "%s\n", unkept.c_str());
   const std::vector<int> pins = load_pins(s.pin_files, source);
   const bool volume_requested = s.volume_given && s.interpolation.stiffness.volume > 0;
   for (const std::string& note : keyframe_notes(source, target, volume_requested))
-    std::fprintf(stderr, "%s\n", note.c_str());
+    if (!s.quiet) std::fprintf(stderr, "%s\n", note.c_str());
+  std::unique_ptr<FrameLog> log;
+  if (!s.log.empty()) log = std::make_unique<FrameLog>(s.log);
+  const auto start = std::chrono::steady_clock::now();
 
-  const bool progress = isatty(STDERR_FILENO) && !s.verbose;
   const int frames = s.interpolation.frames;
+  std::unique_ptr<ProgressBar> progress;
+  if (isatty(STDERR_FILENO) && !s.verbose && !s.quiet)
+    progress = std::make_unique<ProgressBar>(frames - 2);
+  int iterations = 0;
   const Interpolation animation =
-      interpolate(source.mesh, target.mesh, pins, s.interpolation,
-                  [&](const FrameReport& r) { report_frame(r, frames, s.verbose, progress); });
-  if (progress) std::fprintf(stderr, "\r\033[K");
-  report_substeps(animation.reports);
+      interpolate(source.mesh, target.mesh, pins, s.interpolation, [&](const FrameReport& r) {
+        iterations += r.solve.iterations;
+        report_frame(r, frames, s.verbose, s.quiet, progress.get());
+        if (progress) progress->update(r.frame, iterations);
+      });
+  if (progress) progress->finish();
+  if (log) {
+    const ShellModel model(source.mesh, {&target.mesh}, s.interpolation.stiffness);
+    for (const FrameReport& r : animation.reports)
+      log->write_frame(r, model, animation.frames[r.frame]);
+  }
+  if (!s.quiet) report_substeps(animation.reports);
   const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
-  if (!crossing.empty())
+  if (!crossing.empty() && !s.quiet)
     std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
                  crossing.size() == 1 ? "frame" : "frames", format_frame_list(crossing).c_str(),
                  crossing.size() == 1 ? "self-intersects" : "self-intersect");
 
   GltfAnimationOptions output;
   output.fps = s.fps;
-  if (!s.output.empty() && s.split_every > 0)
+  if (s.output == "-") {
+    const TemporaryFile glb("glb");
+    write_gltf_animation(glb.path(), source, animation.frames, output);
+    copy_to_stdout(glb.path());
+  } else if (!s.output.empty() && s.split_every > 0) {
     write_gltf_animation_parts(s.output, source, animation.frames, output, s.split_every);
-  else if (!s.output.empty())
+  } else if (!s.output.empty()) {
     write_gltf_animation(s.output, source, animation.frames, output);
+  }
   if (!s.frames_dir.empty())
     write_frame_meshes(s.frames_dir, source, animation.frames, s.frames_format);
+  if (log)
+    log->write_summary(
+        frames, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return 0;
 }
 

@@ -149,7 +149,7 @@ Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target
   for (int k = 1; k < last; ++k) {
     FrameReport report;
     report.frame = k;
-    report.t = static_cast<double>(k) / last;
+    report.t = options.timing(static_cast<double>(k) / last);
     const auto start = std::chrono::steady_clock::now();
     stepper.advance_to(report.t, report);
     report.seconds =

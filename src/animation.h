@@ -4,6 +4,7 @@
 // from the frames before it.
 #pragma once
 
+#include "easing.h"
 #include "shell.h"
 #include "solver.h"
 
@@ -19,6 +20,8 @@ struct InterpolationOptions {
   //! Start frame k from frame k-1 extrapolated along the motion from frame
   //! k-2 (true), or from frame k-1 itself (false).
   bool extrapolate = true;
+  //! Maps frame k's place k/(N-1) to its interpolation time t.
+  Easing timing;
 };
 
 //! What happened in one frame.

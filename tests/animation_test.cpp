@@ -171,3 +171,27 @@ TEST(Animation, LargeStepsAreSolvedInSubsteps) {
 
 }  // namespace
 }  // namespace shellmorph
+
+namespace shellmorph {
+namespace {
+
+TEST(Animation, TimingCurveMovesFramesAlongT) {
+  TriangleMesh pulled = unit_box();
+  for (Vec3& p : pulled.positions)
+    if (p.x() == 1.0) p.x() = 1.5;
+  InterpolationOptions options;
+  options.frames = 5;
+  options.timing = Easing::parse("in");
+  const Interpolation result = interpolate(unit_box(), pulled, {0, 2, 4, 6}, options);
+  ASSERT_EQ(result.reports.size(), 3u);
+  for (const FrameReport& r : result.reports) {
+    EXPECT_DOUBLE_EQ(r.t, options.timing(r.frame / 4.0));
+    // The pulled face sits where t says, not where k/(N-1) would put it.
+    EXPECT_NEAR(result.frames[r.frame][1].x(), 1.0 + 0.5 * r.t, 1e-3);
+  }
+  EXPECT_LT(result.reports[0].t, 0.25);
+  EXPECT_EQ(result.frames.back(), pulled.positions);
+}
+
+}  // namespace
+}  // namespace shellmorph
