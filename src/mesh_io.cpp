@@ -714,6 +714,15 @@ void check_off_text(const std::string& path) {
 //! One line of a PLY header, checked: OpenMesh's reader writes through a
 //! null pointer on a property before any element, and allocates whatever an
 //! element count says.
+bool is_ply_type(std::string_view word) {
+  for (const std::string_view type :
+       {"char", "uchar", "short", "ushort", "int", "uint", "float", "double", "int8", "uint8",
+        "int16", "uint16", "int32", "uint32", "float32", "float64"}) {
+    if (word == type) return true;
+  }
+  return false;
+}
+
 void check_ply_header_line(const std::string& path, int line,
                            const std::vector<std::string_view>& words, std::size_t data_bytes,
                            bool& in_element) {
@@ -721,9 +730,28 @@ void check_ply_header_line(const std::string& path, int line,
   const auto fail = [&](const std::string& what) {
     throw InputError(line_of(path, line) + ": " + what);
   };
-  if (key == "format" || key == "comment" || key == "obj_info") return;
+  if (key == "comment" || key == "obj_info") return;
+  if (key == "format") {
+    const bool known = words.size() == 3 && words[2] == "1.0" &&
+                       (words[1] == "ascii" || words[1] == "binary_little_endian" ||
+                        words[1] == "binary_big_endian");
+    if (!known) {
+      fail(
+          "malformed format line (expected 'format ascii 1.0', 'format binary_little_endian "
+          "1.0' or 'format binary_big_endian 1.0')");
+    }
+    return;
+  }
   if (key == "property") {
     if (!in_element) fail("property before any element (expected 'element NAME COUNT' first)");
+    const bool list =
+        words.size() == 5 && words[1] == "list" && is_ply_type(words[2]) && is_ply_type(words[3]);
+    if (!list && !(words.size() == 3 && is_ply_type(words[1]))) {
+      fail(
+          "malformed property line (expected 'property TYPE NAME' or 'property list TYPE "
+          "TYPE NAME', TYPE one of char, uchar, short, ushort, int, uint, float, double, or "
+          "int8 ... float64)");
+    }
     return;
   }
   if (key != "element") {
