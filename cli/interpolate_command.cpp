@@ -40,6 +40,9 @@ const char* const kHelp =
     "  --input-format F   the format of an input given as '-': obj, off, ply, stl, glb\n"
     "  --pins FILE        vertices that follow the keyframes linearly: 0-based\n"
     "                     indices, a-b ranges, # comments; may be repeated\n"
+    "  --rigid-pins FILE  a group of vertices (pin list format) that moves as one\n"
+    "                     rigid body: the best-fit rotation between its keyframe\n"
+    "                     positions, slerped; may be repeated, one group each\n"
     "  --frames N         frames including both keyframes, 2 to 257 in one file\n"
     "                     (default 24); more need --split-every or --frames-dir only\n"
     "  --split-every T    write OUT as OUT_part001.EXT, OUT_part002.EXT, ... of at most\n"
@@ -81,6 +84,7 @@ constexpr int kMaxSplitFrames = 100000;
 struct InterpolateSettings {
   std::string source, target, output;
   std::vector<std::string> pin_files;
+  std::vector<std::string> rigid_pin_files;  //!< one rigid group each
   InterpolationOptions interpolation;
   double fps = 24;            //!< animation frames per second
   bool volume_given = false;  //!< the user chose nu (warn if it cannot apply)
@@ -160,6 +164,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.output = text;
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
+    } else if (reader.value("--rigid-pins", text)) {
+      s.rigid_pin_files.push_back(text);
     } else if (reader.value("--frames", text)) {
       frames_text = text;  // its range depends on --split-every and -o
       frames_given = true;
@@ -313,6 +319,11 @@ int run_interpolate(const std::vector<std::string>& args) {
   if (const std::string unkept = unkept_warning(source); !unkept.empty() && !s.quiet)
     std::fprintf(stderr, "%s\n", unkept.c_str());
   const std::vector<int> pins = load_pins(s.pin_files, source);
+  InterpolationOptions interpolation = s.interpolation;
+  for (const std::string& file : s.rigid_pin_files) {
+    interpolation.rigid_pin_groups.push_back(load_pins({file}, source));
+    interpolation.rigid_pin_group_names.push_back(file);
+  }
   const bool volume_requested = s.volume_given && s.interpolation.stiffness.volume > 0;
   for (const std::string& note : keyframe_notes(source, target, volume_requested))
     if (!s.quiet) std::fprintf(stderr, "%s\n", note.c_str());
@@ -326,7 +337,7 @@ int run_interpolate(const std::vector<std::string>& args) {
     progress = std::make_unique<ProgressBar>(frames - 2);
   int iterations = 0;
   const Interpolation animation =
-      interpolate(source.mesh, target.mesh, pins, s.interpolation, [&](const FrameReport& r) {
+      interpolate(source.mesh, target.mesh, pins, interpolation, [&](const FrameReport& r) {
         iterations += r.solve.iterations;
         report_frame(r, frames, s.verbose, s.quiet, progress.get());
         if (progress) progress->update(r.frame, iterations);

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 
@@ -26,6 +27,16 @@ std::vector<Vec3> blend(const std::vector<Vec3>& a, const std::vector<Vec3>& b, 
 
 //! Vertices the solver does not move: pins, and vertices on no triangle
 //! (they carry no energy); both follow the keyframes linearly.
+//! Plain pins and the vertices of every rigid group, sorted and unique.
+std::vector<int> all_pins(const std::vector<int>& pins, const InterpolationOptions& options) {
+  std::vector<int> all = pins;
+  for (const auto& group : options.rigid_pin_groups)
+    all.insert(all.end(), group.begin(), group.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  return all;
+}
+
 std::vector<bool> fixed_vertices(const ShellTopology& topology, const std::vector<int>& pins) {
   std::vector<bool> fixed(topology.vertex_count, false);
   for (int v : pins) fixed.at(v) = true;
@@ -45,8 +56,11 @@ class Stepper {
         target_(target),
         options_(options),
         model_(source, {&target}, options.stiffness),
-        fixed_(fixed_vertices(model_.topology(), pins)),
-        placement_(source.positions, target.positions, model_.topology().referenced, pins),
+        fixed_(fixed_vertices(model_.topology(), all_pins(pins, options))),
+        placement_(source.positions, target.positions, model_.topology().referenced,
+                   all_pins(pins, options)),
+        pin_paths_(source.positions, target.positions, options.rigid_pin_groups,
+                   options.rigid_pin_group_names),
         solver_(model_, fixed_, length_scale(source), options.solver) {
     history_.push_back({0.0, source.positions});
   }
@@ -101,6 +115,7 @@ class Stepper {
       else if (extrapolate)
         x[v] += ratio * (now.x[v] - history_.front().x[v]);
     }
+    pin_paths_.place(t, x);
     return x;
   }
 
@@ -131,6 +146,7 @@ class Stepper {
   ShellModel model_;
   std::vector<bool> fixed_;
   RigidPlacement placement_;
+  PinPaths pin_paths_;
   FrameSolver solver_;
   std::vector<State> history_;  //!< the last one or two solved states
 };

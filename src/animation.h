@@ -9,6 +9,7 @@
 #include "solver.h"
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace shellmorph {
@@ -20,6 +21,10 @@ struct InterpolationOptions {
   //! Start frame k from frame k-1 extrapolated along the motion from frame
   //! k-2 (true), or from frame k-1 itself (false).
   bool extrapolate = true;
+  //! Groups of vertices (welded numbers) that move as rigid bodies between
+  //! their keyframe positions (PinPaths), with a name each for messages.
+  std::vector<std::vector<int>> rigid_pin_groups;
+  std::vector<std::string> rigid_pin_group_names;
   //! Maps frame k's place k/(N-1) to its interpolation time t.
   Easing timing;
 };

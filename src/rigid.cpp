@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "errors.h"
+
 namespace shellmorph {
 namespace {
 
@@ -114,6 +116,41 @@ void RigidPlacement::place(double t, std::vector<Vec3>& x) const {
   }
   for (size_t v = 0; v < x.size(); ++v)
     if (used_[v]) x[v] = rotation * (x[v] - x_center) + y_center;
+}
+
+PinPaths::PinPaths(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
+                   const std::vector<std::vector<int>>& rigid_groups,
+                   const std::vector<std::string>& group_names)
+    : source_(source) {
+  const double size = bounding_diagonal(source, std::vector<bool>(source.size(), true));
+  for (size_t g = 0; g < rigid_groups.size(); ++g) {
+    const std::vector<int>& vertices = rigid_groups[g];
+    const std::string name =
+        g < group_names.size() ? group_names[g] : "rigid pin group " + std::to_string(g + 1);
+    if (vertices.size() < 3 ||
+        pin_scatter(source, vertices).eigenvalues()[1] <= 1e-12 * size * size)
+      throw InputError(name +
+                       ": a rigid pin group moves as one body (expected at least three vertices "
+                       "not on one line)");
+    Group group;
+    group.vertices = vertices;
+    group.source_center = centroid_of(source, vertices);
+    group.target_center = centroid_of(target, vertices);
+    std::vector<bool> mask(source.size(), false);
+    for (int v : vertices) mask[v] = true;
+    group.rotation = Eigen::Quaterniond(
+        best_fit_rotation(source, group.source_center, target, group.target_center, mask));
+    groups_.push_back(std::move(group));
+  }
+}
+
+void PinPaths::place(double t, std::vector<Vec3>& x) const {
+  for (const Group& group : groups_) {
+    const Eigen::Matrix3d rotation =
+        Eigen::Quaterniond::Identity().slerp(t, group.rotation).toRotationMatrix();
+    const Vec3 center = (1 - t) * group.source_center + t * group.target_center;
+    for (int v : group.vertices) x[v] = rotation * (source_[v] - group.source_center) + center;
+  }
 }
 
 }  // namespace shellmorph

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <string>
 #include <vector>
 
 namespace shellmorph {
@@ -52,6 +53,32 @@ class RigidPlacement {
   FreeMotion free_motion_;
   Vec3 source_center_, target_center_;
   Eigen::Quaterniond rotation_;  //!< best fit from source to target
+};
+
+//! Where pinned vertices are at time t. Plain pins move on the straight
+//! line between their keyframe positions; each rigid group moves by the
+//! best-fit rigid motion between its keyframe positions, the rotation
+//! slerped about the group's blended centroid, so a handle that turns stays
+//! the same shape instead of being squashed at mid-time.
+class PinPaths {
+ public:
+  //! \throw InputError naming the group if it has fewer than three
+  //! vertices not on one line (its rotation would be undefined)
+  PinPaths(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
+           const std::vector<std::vector<int>>& rigid_groups,
+           const std::vector<std::string>& group_names = {});
+
+  //! Moves every vertex of every rigid group to its place at time t.
+  void place(double t, std::vector<Vec3>& positions) const;
+
+ private:
+  struct Group {
+    std::vector<int> vertices;
+    Vec3 source_center, target_center;
+    Eigen::Quaterniond rotation;  //!< best fit from source to target
+  };
+  const std::vector<Vec3>& source_;
+  std::vector<Group> groups_;
 };
 
 }  // namespace shellmorph

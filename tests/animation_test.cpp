@@ -3,6 +3,7 @@
 // placement when pins leave motions free.
 
 #include "animation.h"
+#include "errors.h"
 #include "keyframes.h"
 #include "quality.h"
 #include "test_meshes.h"
@@ -191,6 +192,57 @@ TEST(Animation, TimingCurveMovesFramesAlongT) {
   }
   EXPECT_LT(result.reports[0].t, 0.25);
   EXPECT_EQ(result.frames.back(), pulled.positions);
+}
+
+}  // namespace
+}  // namespace shellmorph
+
+namespace shellmorph {
+namespace {
+
+//! Largest change of any vertex-to-vertex distance from the unit box's.
+double distortion(const std::vector<Vec3>& x) {
+  const TriangleMesh box = unit_box();
+  double worst = 0;
+  for (size_t i = 0; i < x.size(); ++i)
+    for (size_t j = i + 1; j < x.size(); ++j)
+      worst = std::max(
+          worst, std::abs((x[i] - x[j]).norm() - (box.positions[i] - box.positions[j]).norm()));
+  return worst;
+}
+
+TEST(Animation, RigidPinGroupsTurnInsteadOfCollapsing) {
+  // The box turned by 180 degrees about its vertical axis, held by its x = 0
+  // face: plain pins squash that face to a line at mid-time (its triangles
+  // collapse, so no frame can be solved there), a rigid group turns it, and
+  // the whole box stays a box.
+  const TriangleMesh box = unit_box();
+  TriangleMesh turned = box;
+  for (Vec3& p : turned.positions) p = Vec3(1 - p.x(), 1 - p.y(), p.z());
+  const std::vector<int> face = {0, 2, 4, 6};
+
+  InterpolationOptions plain;
+  plain.frames = 7;
+  EXPECT_THROW(interpolate(box, turned, face, plain), SolverError);
+
+  InterpolationOptions rigid = plain;
+  rigid.rigid_pin_groups = {face};
+  const Interpolation result = interpolate(box, turned, {}, rigid);
+  for (int k = 1; k < 6; ++k) EXPECT_LT(distortion(result.frames[k]), 1e-3) << "frame " << k;
+  // At mid-time the face has turned by 90 degrees about the vertical axis.
+  const Vec3 normal = (result.frames[3][2] - result.frames[3][0])
+                          .cross(result.frames[3][4] - result.frames[3][0])
+                          .normalized();
+  EXPECT_NEAR(std::abs(normal.y()), 1.0, 1e-9);
+}
+
+TEST(Animation, RigidPinGroupNeedsThreeVerticesOffALine) {
+  const TriangleMesh box = unit_box();
+  InterpolationOptions options;
+  options.rigid_pin_groups = {{0, 1}};
+  options.rigid_pin_group_names = {"handle.txt"};
+  expect_error_containing<InputError>([&] { interpolate(box, box, {}, options); },
+                                      {"handle.txt", "three vertices"});
 }
 
 }  // namespace
