@@ -16,6 +16,8 @@ find_package(Ceres 2.1 REQUIRED)           # also brings SuiteSparse::CHOLMOD
 find_package(TinyGLTF REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(PNG REQUIRED)              # preview contact sheets
+find_package(nlohmann_json 3 REQUIRED)  # batch manifests
 
 # The library: one header + one .cpp per concern.
 file(GLOB SHELLMORPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -26,12 +28,12 @@ target_compile_definitions(shellmorph_lib PUBLIC _USE_MATH_DEFINES
 target_compile_options(shellmorph_lib PRIVATE -Wall -Wextra)
 target_link_libraries(shellmorph_lib
   PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL)
+  PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG)
 
 # The front end.
 file(GLOB SHELLMORPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(shellmorph ${SHELLMORPH_CLI_SOURCES})
-target_link_libraries(shellmorph PRIVATE shellmorph_lib)
+target_link_libraries(shellmorph PRIVATE shellmorph_lib nlohmann_json::nlohmann_json)
 target_compile_options(shellmorph PRIVATE -Wall -Wextra)
 
 include(GNUInstallDirs)

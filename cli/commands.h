@@ -15,6 +15,8 @@ int run_interpolate(const std::vector<std::string>& args);
 int run_energy(const std::vector<std::string>& args);
 int run_check(const std::vector<std::string>& args);
 int run_compare(const std::vector<std::string>& args);
+int run_batch(const std::vector<std::string>& args);
+int run_preview(const std::vector<std::string>& args);
 
 //! Reads --stretch, --bend, --volume if the current argument is one of them.
 //! `volume_given` records whether the user chose nu.

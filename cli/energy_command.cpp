@@ -22,7 +22,9 @@ const char* const kHelp =
     "options:\n"
     "  --t T          time of the targets, 0 to 1 (default 0)\n"
     "%s"
-    "  -h, --help     this text\n";
+    "  -h, --help     this text\n"
+    "\n"
+    "exit codes: 0 success, 1 usage, 2 bad input\n";
 
 }  // namespace
 

@@ -17,6 +17,8 @@ const char* const kUsage =
     "       shellmorph energy SOURCE TARGET MESH [--t T] [options]\n"
     "       shellmorph check FILE... [--json]\n"
     "       shellmorph compare A B [--tolerance REL] [--absolute FLOOR]\n"
+    "       shellmorph batch JOBS.jsonl [--shard I/N]\n"
+    "       shellmorph preview ANIM.glb -o SHEET.png [--frames N] [--size WxH]\n"
     "       shellmorph --help | --version\n"
     "\n"
     "Fills in the frames between two keyframe meshes of the same connectivity by\n"
@@ -28,6 +30,8 @@ const char* const kUsage =
     "  energy         print the shell energy of a mesh against the targets at t\n"
     "  check          report what is wrong or unusual about mesh files\n"
     "  compare        compare two glTF outputs within a tolerance (golden files)\n"
+    "  batch          run the interpolate jobs of a JSON-lines manifest (farms)\n"
+    "  preview        draw evenly spaced frames of an animation into one PNG\n"
     "\n"
     "exit codes: 0 success, 1 usage, 2 bad input, 3 solver failure,\n"
     "            4 cannot write output\n";
@@ -49,6 +53,8 @@ int dispatch(const std::vector<std::string>& args) {
   if (command == "energy") return cli::run_energy(rest);
   if (command == "check") return cli::run_check(rest);
   if (command == "compare") return cli::run_compare(rest);
+  if (command == "batch") return cli::run_batch(rest);
+  if (command == "preview") return cli::run_preview(rest);
   throw UsageError("unknown command '" + command +
                    "' (expected interpolate or energy; see "
                    "'shellmorph --help')");

@@ -10,7 +10,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libopenblas-dev
-  libcgal-dev libtinygltf-dev libopenmesh-dev
+  libcgal-dev libtinygltf-dev libopenmesh-dev libpng-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev
   python3 nodejs npm clang-format
 )

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# End-to-end: shellmorph batch runs a manifest's jobs in order, goes on past
+# failed jobs and bad lines, ends with a summary, exits with the first
+# failure's code; --shard I/N splits the manifest without overlap.
+#
+#   bash batch.sh PATH_TO_shellmorph PROJECT_SOURCE_DIR
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/lib.bash"
+cli_setup "$@"
+
+cd "$WORK"
+cp "$SAMPLES/box.obj" "$SAMPLES/box_pulled.obj" "$SAMPLES/box_pins.txt" .
+cat >jobs.jsonl <<'JSON'
+{"source":"box.obj","target":"box_pulled.obj","output":"a.glb","pins":["box_pins.txt"],"frames":4}
+{"source":"box.obj","target":"box_pulled.obj","output":"b.gltf","pins":"box_pins.txt","frames":3,"fps":30,"stretch":2,"bend":0.01,"volume":100}
+{"source":"box.obj","target":"missing.obj","output":"c.glb"}
+
+{"source":"box.obj","target":"box_pulled.obj","output":"e.glb","frames":"many"}
+{"source":"box.obj","target":"box_pulled.obj","output":"f.glb","frames":1}
+{"source":"box.obj","target":"box_pulled.obj","output":"g.glb","frames":3,"colour":"red"}
+not json
+{"source":"box.obj","target":"box_pulled.obj","output":"i.glb","frames":3}
+JSON
+
+run_command "$SHELLMORPH" batch jobs.jsonl
+check "a manifest with failing jobs: exit 2 (the first failure: missing.obj)" -- test "$RC" -eq 2
+check "  ... the good jobs ran, before and after the failures" -- test -s a.glb -a -s b.gltf -a -s i.glb
+check "  ... no output for the failed jobs" -- test ! -e c.glb -a ! -e e.glb -a ! -e f.glb -a ! -e g.glb
+check "  ... each failure printed with its line number" -- bash -c "
+  grep -q '^error: jobs.jsonl:3: .*missing.obj' '$ERR_FILE' &&
+  grep -q '^error: jobs.jsonl:5: \"frames\" must be a whole number' '$ERR_FILE' &&
+  grep -q '^error: jobs.jsonl:6: --frames: 1 is out of range' '$ERR_FILE' &&
+  grep -q '^error: jobs.jsonl:7: unknown key \"colour\"' '$ERR_FILE' &&
+  grep -q '^error: jobs.jsonl:8: not JSON' '$ERR_FILE'"
+check "  ... the summary is the last line" -- bash -c "tail -n 1 '$ERR_FILE' | grep -q -x \
+  'batch: 8 jobs, 3 succeeded, 5 failed (line 3: exit 2; line 5: exit 2; line 6: exit 1; line 7: exit 2; line 8: exit 2)'"
+check "  ... nothing on stdout" -- test ! -s "$OUT_FILE"
+if [[ $(tail -n 1 "$ERR_FILE") != batch:* ]]; then show_output; fi
+check "  ... job 2's options arrived (fps 30: 3 frames end at 2/30 s)" -- grep -q '0.0666666' b.gltf
+
+head -n 2 jobs.jsonl >good.jsonl
+run_command "$SHELLMORPH" batch good.jsonl --quiet
+check "all jobs succeed, --quiet: exit 0, stderr only the summary" \
+  -- test "$RC-$(wc -l <"$ERR_FILE")" = "0-1"
+run_command "$SHELLMORPH" batch good.jsonl
+check "  ... summary 'batch: 2 jobs, 2 succeeded, 0 failed'" \
+  -- bash -c "tail -n 1 '$ERR_FILE' | grep -q -x 'batch: 2 jobs, 2 succeeded, 0 failed'"
+
+# Shards: 3 tasks together run each line once.
+for i in 0 1 2; do
+  "$SHELLMORPH" batch jobs.jsonl --shard "$i/3" 2>"shard$i.txt" || true
+done
+check "--shard I/3: 8 jobs in all (2 + 3 + 3 non-blank lines)" -- bash -c "
+  grep -q '^batch: 2 jobs.*(shard 0/3)' shard0.txt && grep -q '^batch: 3 jobs.*(shard 1/3)' shard1.txt &&
+  grep -q '^batch: 3 jobs.*(shard 2/3)' shard2.txt"
+check "  ... shard 1/3 runs lines 2, 5, 8" -- bash -c "
+  grep -q 'jobs.jsonl:5:' shard1.txt && grep -q 'jobs.jsonl:8:' shard1.txt && ! grep -q 'jobs.jsonl:[1367]:' shard1.txt"
+
+expect_failure 1 "--shard" -- "$SHELLMORPH" batch jobs.jsonl --shard 3/3
+expect_failure 1 "--shard" -- "$SHELLMORPH" batch jobs.jsonl --shard 1
+expect_failure 2 "nothing.jsonl" -- "$SHELLMORPH" batch nothing.jsonl
+expect_failure 1 "batch takes one manifest" -- "$SHELLMORPH" batch
+
+for file in a.glb b.gltf i.glb; do
+  if report=$(node "$PROJECT/tests/validate_gltf.js" "$file" 2>&1); then
+    pass "glTF-Validator: $(head -n 1 <<<"$report")"
+  else
+    fail "glTF-Validator: $report"
+  fi
+done
+
+cli_finish
