@@ -29,6 +29,7 @@ const char* const kHelp =
     "options:\n"
     "  --shard I/N    run only the jobs on lines whose 0-based index is I modulo N\n"
     "                 (0 <= I < N), so that N machines share one manifest\n"
+    "  --keep-going   go on past a failed job (the default; there is no other mode)\n"
     "  -q, --quiet    pass --quiet to every job (errors and the summary only)\n"
     "  -h, --help     this text\n"
     "\n"

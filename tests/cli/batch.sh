@@ -8,6 +8,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.bash"
 cli_setup "$@"
 
+SHELLMORPH=$(cd "$(dirname "$SHELLMORPH")" && pwd)/$(basename "$SHELLMORPH")  # before cd
 cd "$WORK"
 cp "$SAMPLES/box.obj" "$SAMPLES/box_pulled.obj" "$SAMPLES/box_pins.txt" .
 cat >jobs.jsonl <<'JSON'
