@@ -26,7 +26,7 @@ namespace shellmorph::cli {
 namespace {
 
 const char* const kHelp =
-    "usage: shellmorph interpolate SOURCE TARGET -o OUT.{gltf,glb} [options]\n"
+    "usage: shellmorph interpolate SOURCE TARGET [KEYFRAME...] -o OUT.{gltf,glb} [options]\n"
     "\n"
     "Solves the frames between SOURCE (t = 0) and TARGET (t = 1), two meshes with\n"
     "the same vertices and faces (OBJ, OFF, PLY, STL, glTF or GLB), and writes one\n"
@@ -40,6 +40,10 @@ const char* const kHelp =
     "  --input-format F   the format of an input given as '-': obj, off, ply, stl, glb\n"
     "  --pins FILE        vertices that follow the keyframes linearly: 0-based\n"
     "                     indices, a-b ranges, # comments; may be repeated\n"
+    "  --times T0,T1,...  keyframe times in seconds (one per keyframe); frames at\n"
+    "                     k/fps in between, instead of --frames per segment\n"
+    "  --rest FILE        the mesh whose edges and areas weight the energy, for\n"
+    "                     every segment (default: each segment's first keyframe)\n"
     "  --rigid-pins FILE  a group of vertices (pin list format) that moves as one\n"
     "                     rigid body: the best-fit rotation between its keyframe\n"
     "                     positions, slerped; may be repeated, one group each\n"
@@ -85,6 +89,8 @@ struct InterpolateSettings {
   std::string source, target, output;
   std::vector<std::string> pin_files;
   std::vector<std::string> rigid_pin_files;  //!< one rigid group each
+  std::vector<std::string> later_keyframes;  //!< keyframes after TARGET, in order
+  std::string rest;                          //!< --rest: the mesh weighting the energy
   InterpolationOptions interpolation;
   double fps = 24;            //!< animation frames per second
   bool volume_given = false;  //!< the user chose nu (warn if it cannot apply)
@@ -122,6 +128,18 @@ int parse_frames(const std::string& text, const InterpolateSettings& s) {
                      " that viewers play in one mesh; --split-every T writes several files of "
                      "at most T targets, --frames-dir DIR one mesh per frame");
   }
+}
+
+//! "T0,T1,...": keyframe times in seconds.
+std::vector<double> parse_times(const std::string& text) {
+  std::vector<double> times;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    times.push_back(parse_number("--times", text.substr(begin, end - begin), 0, 1e6));
+    begin = end + 1;
+  }
+  return times;
 }
 
 SolverBackend parse_backend(const std::string& text) {
@@ -164,6 +182,10 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.output = text;
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
+    } else if (reader.value("--times", text)) {
+      s.interpolation.keyframe_times = parse_times(text);
+    } else if (reader.value("--rest", text)) {
+      s.rest = text;
     } else if (reader.value("--rigid-pins", text)) {
       s.rigid_pin_files.push_back(text);
     } else if (reader.value("--frames", text)) {
@@ -206,12 +228,13 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       reader.reject("interpolate");
     }
   }
-  if (positionals.size() != 2)
-    throw UsageError("interpolate takes SOURCE and TARGET (got " +
+  if (positionals.size() < 2)
+    throw UsageError("interpolate takes SOURCE and TARGET, or more keyframes (got " +
                      std::to_string(positionals.size()) +
                      " files; see 'shellmorph interpolate --help')");
   s.source = positionals[0];
   s.target = positionals[1];
+  s.later_keyframes.assign(positionals.begin() + 2, positionals.end());
   check_streams(s);
   if (s.output.empty() && s.frames_dir.empty())
     throw UsageError("interpolate: missing -o OUT.glb or -o OUT.gltf (or --frames-dir DIR)");
@@ -234,7 +257,9 @@ void check_output(const InterpolateSettings& s) {
     return;
   }
   std::error_code ec;
-  for (const std::string& input : {s.source, s.target})
+  std::vector<std::string> inputs = {s.source, s.target};
+  inputs.insert(inputs.end(), s.later_keyframes.begin(), s.later_keyframes.end());
+  for (const std::string& input : inputs)
     if (fs::equivalent(s.output, input, ec))
       throw UsageError(s.output + ": output is the input file " + input +
                        " (expected a new file name)");
@@ -331,22 +356,46 @@ int run_interpolate(const std::vector<std::string>& args) {
   if (!s.log.empty()) log = std::make_unique<FrameLog>(s.log);
   const auto start = std::chrono::steady_clock::now();
 
-  const int frames = s.interpolation.frames;
+  // Keyframes after the first two, and the rest mesh, match the source.
+  std::vector<MeshFile> later;
+  for (const std::string& path : s.later_keyframes) later.push_back(load_input(path, &source, s));
+  std::vector<const TriangleMesh*> keyframes = {&source.mesh, &target.mesh};
+  for (const MeshFile& k : later) keyframes.push_back(&k.mesh);
+  std::unique_ptr<MeshFile> rest;
+  if (!s.rest.empty()) {
+    rest = std::make_unique<MeshFile>(load_input(s.rest, &source, s));
+    interpolation.rest = &rest->mesh;
+  }
+  interpolation.fps = s.fps;
+
+  const int frames = scheduled_frame_count(static_cast<int>(keyframes.size()), interpolation);
+  if (frames > kMaxFrames && !s.output.empty() && s.split_every == 0)
+    throw UsageError(std::to_string(frames) + " frames need " + std::to_string(frames - 1) +
+                     " morph targets, more than the " + std::to_string(kMaxMorphTargets) +
+                     " that viewers play in one mesh (--split-every T writes several files of "
+                     "at most T targets, --frames-dir DIR one mesh per frame)");
   std::unique_ptr<ProgressBar> progress;
   if (isatty(STDERR_FILENO) && !s.verbose && !s.quiet)
     progress = std::make_unique<ProgressBar>(frames - 2);
   int iterations = 0;
   const Interpolation animation =
-      interpolate(source.mesh, target.mesh, pins, interpolation, [&](const FrameReport& r) {
+      interpolate_sequence(keyframes, pins, interpolation, [&](const FrameReport& r) {
         iterations += r.solve.iterations;
         report_frame(r, frames, s.verbose, s.quiet, progress.get());
         if (progress) progress->update(r.frame, iterations);
       });
   if (progress) progress->finish();
   if (log) {
-    const ShellModel model(source.mesh, {&target.mesh}, s.interpolation.stiffness);
-    for (const FrameReport& r : animation.reports)
-      log->write_frame(r, model, animation.frames[r.frame]);
+    std::unique_ptr<SegmentModel> segment;
+    int segment_number = -1;
+    for (const FrameReport& r : animation.reports) {
+      if (!segment || r.segment != segment_number) {
+        segment_number = r.segment;
+        segment = std::make_unique<SegmentModel>(*keyframes[r.segment], *keyframes[r.segment + 1],
+                                                 interpolation);
+      }
+      log->write_frame(r, *segment, animation.frames[r.frame]);
+    }
   }
   if (!s.quiet) report_substeps(animation.reports);
   const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);

@@ -7,9 +7,23 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <sstream>
+#include <utility>
 
 namespace shellmorph {
+
+SegmentModel::SegmentModel(const TriangleMesh& from, const TriangleMesh& to,
+                           const InterpolationOptions& options)
+    : rest_given_(options.rest != nullptr),
+      model_(options.rest ? *options.rest : from,
+             options.rest ? std::vector<const TriangleMesh*>{&from, &to}
+                          : std::vector<const TriangleMesh*>{&to},
+             options.stiffness, /*chain_examples=*/true) {}
+
+ShellQuantities SegmentModel::targets(double t) const {
+  return rest_given_ ? model_.targets({1 - t, t}) : model_.targets({t});
+}
 
 double length_scale(const TriangleMesh& mesh) {
   Eigen::AlignedBox3d box;
@@ -50,22 +64,34 @@ std::vector<bool> fixed_vertices(const ShellTopology& topology, const std::vecto
 //! converge, splits it in halves, down to kMaxSubstepDepth levels.
 class Stepper {
  public:
+  //! \param before the state one step before the source, in this segment's t
+  //!              (negative), for the first extrapolation; may be null
   Stepper(const TriangleMesh& source, const TriangleMesh& target, const std::vector<int>& pins,
-          const InterpolationOptions& options)
+          const InterpolationOptions& options,
+          const std::pair<double, std::vector<Vec3>>* before = nullptr)
       : source_(source),
         target_(target),
         options_(options),
-        model_(source, {&target}, options.stiffness),
-        fixed_(fixed_vertices(model_.topology(), all_pins(pins, options))),
-        placement_(source.positions, target.positions, model_.topology().referenced,
+        segment_(source, target, options),
+        fixed_(fixed_vertices(segment_.model().topology(), all_pins(pins, options))),
+        placement_(source.positions, target.positions, segment_.model().topology().referenced,
                    all_pins(pins, options)),
         pin_paths_(source.positions, target.positions, options.rigid_pin_groups,
                    options.rigid_pin_group_names),
-        solver_(model_, fixed_, length_scale(source), options.solver) {
+        solver_(segment_.model(), fixed_, length_scale(options.rest ? *options.rest : source),
+                options.solver) {
+    if (before) history_.push_back({before->first, before->second});
     history_.push_back({0.0, source.positions});
   }
 
-  const ShellModel& model() const { return model_; }
+  //! The state before the last one, for the next segment's extrapolation.
+  const std::vector<Vec3>* previous_positions(double& t) const {
+    if (history_.size() < 2) return nullptr;
+    t = history_.front().t;
+    return &history_.front().x;
+  }
+
+  const ShellModel& model() const { return segment_.model(); }
   const std::vector<Vec3>& positions() const { return history_.back().x; }
 
   //! Solves at t, from the current state, substepping if needed.
@@ -91,7 +117,7 @@ class Stepper {
   bool attempt(double t, FrameReport& report, bool last_resort) {
     std::vector<Vec3> x = first_guess(t);
     placement_.place(t, x);
-    const FrameResult r = solver_.solve(model_.targets({t}), x);
+    const FrameResult r = solver_.solve(segment_.targets(t), x);
     accumulate(r, report);
     ++report.solves;
     if (!r.converged && !last_resort) return false;
@@ -143,7 +169,7 @@ class Stepper {
   const TriangleMesh& source_;
   const TriangleMesh& target_;
   const InterpolationOptions& options_;
-  ShellModel model_;
+  SegmentModel segment_;
   std::vector<bool> fixed_;
   RigidPlacement placement_;
   PinPaths pin_paths_;
@@ -153,29 +179,109 @@ class Stepper {
 
 }  // namespace
 
-Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target,
-                          const std::vector<int>& pins, const InterpolationOptions& options,
-                          const FrameCallback& on_frame) {
-  if (options.frames < 2) throw UsageError("--frames must be at least 2");
-  Stepper stepper(source, target, pins, options);
+namespace {
+
+//! One output frame after the first: its segment, its place u in it, and
+//! whether it is the segment's end keyframe.
+struct ScheduledFrame {
+  int segment;
+  double u;
+  bool keyframe;
+};
+
+//! Frames per segment (both ends included), or frames at k/fps between
+//! keyframe times.
+std::vector<ScheduledFrame> schedule(int segments, const InterpolationOptions& options) {
+  std::vector<ScheduledFrame> frames;
+  if (options.keyframe_times.empty()) {
+    if (options.frames < 2) throw UsageError("--frames must be at least 2");
+    for (int i = 0; i < segments; ++i)
+      for (int k = 1; k < options.frames; ++k)
+        frames.push_back(
+            {i, static_cast<double>(k) / (options.frames - 1), k == options.frames - 1});
+    return frames;
+  }
+  const std::vector<double>& times = options.keyframe_times;
+  if (static_cast<int>(times.size()) != segments + 1)
+    throw UsageError("--times: " + std::to_string(times.size()) + " times for " +
+                     std::to_string(segments + 1) + " keyframes (expected one per keyframe)");
+  std::vector<long long> frame_of(times.size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double f = (times[i] - times[0]) * options.fps;
+    frame_of[i] = std::llround(f);
+    if (std::abs(f - frame_of[i]) > 1e-6)
+      throw UsageError("--times: keyframe " + std::to_string(i) + " at " +
+                       std::to_string(times[i]) + " s is not on a frame (expected a multiple of " +
+                       "1/fps after the first time)");
+    if (i > 0 && frame_of[i] <= frame_of[i - 1])
+      throw UsageError("--times: keyframe times must increase by at least one frame");
+  }
+  for (int i = 0; i < segments; ++i) {
+    const long long length = frame_of[i + 1] - frame_of[i];
+    for (long long k = 1; k <= length; ++k)
+      frames.push_back({i, static_cast<double>(k) / length, k == length});
+  }
+  return frames;
+}
+
+}  // namespace
+
+int scheduled_frame_count(int keyframes, const InterpolationOptions& options) {
+  return 1 + static_cast<int>(schedule(keyframes - 1, options).size());
+}
+
+Interpolation interpolate_sequence(const std::vector<const TriangleMesh*>& keyframes,
+                                   const std::vector<int>& pins,
+                                   const InterpolationOptions& options,
+                                   const FrameCallback& on_frame) {
+  if (keyframes.size() < 2) throw UsageError("interpolation needs at least two keyframes");
+  const int segments = static_cast<int>(keyframes.size()) - 1;
+  const std::vector<ScheduledFrame> plan = schedule(segments, options);
   Interpolation result;
-  result.open_components = stepper.model().topology().open_component_count;
-  result.frames.push_back(source.positions);
-  const int last = options.frames - 1;
-  for (int k = 1; k < last; ++k) {
+  result.frames.push_back(keyframes[0]->positions);
+  std::unique_ptr<Stepper> stepper;
+  int segment = -1;
+  double segment_length = 1;  // frames in the current segment
+  for (size_t j = 0; j < plan.size(); ++j) {
+    const ScheduledFrame& f = plan[j];
+    if (f.segment != segment) {
+      // A new segment starts at its keyframe, warm-started across the
+      // boundary by the last frame before it (its t rescaled).
+      double length = 0;
+      for (const ScheduledFrame& g : plan) length += g.segment == f.segment;
+      double before_t = 0;
+      const std::vector<Vec3>* before = stepper ? stepper->previous_positions(before_t) : nullptr;
+      std::pair<double, std::vector<Vec3>> seed;
+      if (before) seed = {(before_t - 1) * segment_length / length, *before};
+      stepper = std::make_unique<Stepper>(*keyframes[f.segment], *keyframes[f.segment + 1], pins,
+                                          options, before ? &seed : nullptr);
+      segment = f.segment;
+      segment_length = length;
+      result.open_components = stepper->model().topology().open_component_count;
+    }
+    if (f.keyframe) {
+      result.frames.push_back(keyframes[f.segment + 1]->positions);
+      continue;
+    }
     FrameReport report;
-    report.frame = k;
-    report.t = options.timing(static_cast<double>(k) / last);
+    report.frame = static_cast<int>(j) + 1;
+    report.segment = f.segment;
+    report.t = options.timing(f.u);
     const auto start = std::chrono::steady_clock::now();
-    stepper.advance_to(report.t, report);
+    stepper->advance_to(report.t, report);
     report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    result.frames.push_back(stepper.positions());
+    result.frames.push_back(stepper->positions());
     result.reports.push_back(report);
     if (on_frame) on_frame(report);
   }
-  result.frames.push_back(target.positions);
   return result;
+}
+
+Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target,
+                          const std::vector<int>& pins, const InterpolationOptions& options,
+                          const FrameCallback& on_frame) {
+  return interpolate_sequence({&source, &target}, pins, options, on_frame);
 }
 
 }  // namespace shellmorph

@@ -15,7 +15,7 @@
 namespace shellmorph {
 
 struct InterpolationOptions {
-  int frames = 24;       //!< N >= 2, including both keyframes
+  int frames = 24;       //!< N >= 2 per segment, both keyframes included
   Stiffness stiffness;   //!< lambda, mu, nu
   SolverOptions solver;  //!< per-frame iteration limits and tolerances
   //! Start frame k from frame k-1 extrapolated along the motion from frame
@@ -25,6 +25,13 @@ struct InterpolationOptions {
   //! their keyframe positions (PinPaths), with a name each for messages.
   std::vector<std::vector<int>> rigid_pin_groups;
   std::vector<std::string> rigid_pin_group_names;
+  //! Keyframe times in seconds, one per keyframe, increasing; frames are
+  //! then placed at k/fps. Empty: `frames` per segment instead.
+  std::vector<double> keyframe_times;
+  double fps = 24;  //!< with keyframe_times: the frame rate
+  //! The mesh whose edges and areas weight the energy; null: each segment's
+  //! first keyframe.
+  const TriangleMesh* rest = nullptr;
   //! Maps frame k's place k/(N-1) to its interpolation time t.
   Easing timing;
 };
@@ -34,6 +41,7 @@ struct FrameReport {
   int frame = 0;
   double t = 0;
   FrameResult solve;   //!< iterations, energies, convergence, summed over solves
+  int segment = 0;     //!< 0 for the first pair of keyframes, and so on
   int solves = 0;      //!< 1, or more when the step from the previous frame was split
   double seconds = 0;  //!< wall time of the solve
 };
@@ -56,6 +64,36 @@ using FrameCallback = std::function<void(const FrameReport&)>;
 Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target,
                           const std::vector<int>& pins, const InterpolationOptions& options,
                           const FrameCallback& on_frame = {});
+
+//! Interpolates through several keyframes of the same connectivity, one
+//! segment after another, warm-starting across their boundaries; frame
+//! numbers run on through all segments and every keyframe is reproduced
+//! exactly at its frame. interpolate() is the two-keyframe case.
+//! \throw UsageError for a bad schedule (times), SolverError as interpolate()
+Interpolation interpolate_sequence(const std::vector<const TriangleMesh*>& keyframes,
+                                   const std::vector<int>& pins,
+                                   const InterpolationOptions& options,
+                                   const FrameCallback& on_frame = {});
+
+//! The energy of one segment, as interpolate_sequence solves it: weights
+//! from the segment's first keyframe or from options.rest, targets blending
+//! the segment's two keyframes.
+class SegmentModel {
+ public:
+  SegmentModel(const TriangleMesh& from, const TriangleMesh& to,
+               const InterpolationOptions& options);
+  const ShellModel& model() const { return model_; }
+  //! Target quantities at the segment's time t in [0, 1].
+  ShellQuantities targets(double t) const;
+
+ private:
+  bool rest_given_;
+  ShellModel model_;
+};
+
+//! How many frames interpolate_sequence writes for `keyframes` keyframes,
+//! both ends included. \throw UsageError for a bad schedule
+int scheduled_frame_count(int keyframes, const InterpolationOptions& options);
 
 //! The rest shape's bounding-box diagonal: the length unit of tolerances.
 double length_scale(const TriangleMesh& mesh);

@@ -115,7 +115,7 @@ void copy_in_place(const ShellQuantities& from, ShellQuantities& to) {
 }
 
 ShellModel::ShellModel(const TriangleMesh& rest, const std::vector<const TriangleMesh*>& examples,
-                       const Stiffness& stiffness)
+                       const Stiffness& stiffness, bool chain_examples)
     : topology_(build_topology(rest)), rest_(measure_shell(topology_, rest.positions)) {
   const auto& x = rest.positions;
   for (const Edge& e : topology_.edges)
@@ -132,8 +132,13 @@ ShellModel::ShellModel(const TriangleMesh& rest, const std::vector<const Triangl
   for (const TriangleMesh* example : examples) {
     ShellQuantities delta = measure_shell(topology_, example->positions);
     for (size_t e = 0; e < delta.lengths.size(); ++e) delta.lengths[e] -= rest_.lengths[e];
-    for (size_t w = 0; w < delta.angles.size(); ++w)
-      delta.angles[w] = wrap_angle(delta.angles[w] - rest_.angles[w]);
+    const ShellQuantities* previous =
+        chain_examples && !example_deltas_.empty() ? &example_deltas_.back() : nullptr;
+    for (size_t w = 0; w < delta.angles.size(); ++w) {
+      const double from = previous ? rest_.angles[w] + previous->angles[w] : rest_.angles[w];
+      const double base = previous ? previous->angles[w] : 0.0;
+      delta.angles[w] = base + wrap_angle(delta.angles[w] - from);
+    }
     for (size_t c = 0; c < delta.volumes.size(); ++c) delta.volumes[c] -= rest_.volumes[c];
     example_deltas_.push_back(std::move(delta));
   }

@@ -70,8 +70,12 @@ struct ShellWeights {
 //! into (-pi, pi]; interpolation between A and B is one example, alpha = t.
 class ShellModel {
  public:
+  //! \param chain_examples  the examples are a sequence: each one's angle
+  //!        differences are unwrapped from the example before it rather than
+  //!        from the rest, so an angle that passes through +-pi between two
+  //!        examples takes the short way between them
   ShellModel(const TriangleMesh& rest, const std::vector<const TriangleMesh*>& examples,
-             const Stiffness& stiffness);
+             const Stiffness& stiffness, bool chain_examples = false);
 
   const ShellTopology& topology() const { return topology_; }
   const ShellWeights& weights() const { return weights_; }

@@ -247,3 +247,63 @@ TEST(Animation, RigidPinGroupNeedsThreeVerticesOffALine) {
 
 }  // namespace
 }  // namespace shellmorph
+
+namespace shellmorph {
+namespace {
+
+TriangleMesh box_pulled_by(double amount) {
+  TriangleMesh box = unit_box();
+  for (Vec3& p : box.positions)
+    if (p.x() == 1.0) p.x() = 1.0 + amount;
+  return box;
+}
+
+TEST(Animation, SequencesPassThroughEveryKeyframe) {
+  const TriangleMesh k0 = unit_box(), k1 = box_pulled_by(0.5), k2 = box_pulled_by(0.2);
+  InterpolationOptions options;
+  options.frames = 4;  // per segment
+  const Interpolation result = interpolate_sequence({&k0, &k1, &k2}, {0, 2, 4, 6}, options);
+  ASSERT_EQ(result.frames.size(), 7u);
+  ASSERT_EQ(scheduled_frame_count(3, options), 7);
+  EXPECT_EQ(result.frames[0], k0.positions);
+  EXPECT_EQ(result.frames[3], k1.positions);
+  EXPECT_EQ(result.frames[6], k2.positions);
+  ASSERT_EQ(result.reports.size(), 4u);  // frames 1, 2 and 4, 5
+  const double expected_x[7] = {1.0, 1.0 + 0.5 / 3, 1.0 + 1.0 / 3, 1.5, 1.4, 1.3, 1.2};
+  for (const FrameReport& r : result.reports) {
+    EXPECT_EQ(r.segment, r.frame < 3 ? 0 : 1);
+    EXPECT_TRUE(r.solve.converged);
+    EXPECT_NEAR(result.frames[r.frame][1].x(), expected_x[r.frame], 1e-3) << r.frame;
+  }
+}
+
+TEST(Animation, KeyframeTimesPlaceFramesAtTheFrameRate) {
+  const TriangleMesh k0 = unit_box(), k1 = box_pulled_by(0.5), k2 = box_pulled_by(0.2);
+  InterpolationOptions options;
+  options.keyframe_times = {0.0, 0.5, 1.5};
+  options.fps = 4;  // frames every 0.25 s: keyframes at frames 0, 2 and 6
+  const Interpolation result = interpolate_sequence({&k0, &k1, &k2}, {0, 2, 4, 6}, options);
+  ASSERT_EQ(result.frames.size(), 7u);
+  EXPECT_EQ(result.frames[2], k1.positions);
+  EXPECT_EQ(result.frames[6], k2.positions);
+  EXPECT_NEAR(result.frames[1][1].x(), 1.25, 1e-3);
+  EXPECT_NEAR(result.frames[4][1].x(), 1.35, 1e-3);
+  options.keyframe_times = {0.0, 0.3, 1.5};  // 0.3 s is not on the 0.25 s grid
+  EXPECT_THROW(interpolate_sequence({&k0, &k1, &k2}, {}, options), UsageError);
+  options.keyframe_times = {0.0, 1.0};  // two times, three keyframes
+  EXPECT_THROW(interpolate_sequence({&k0, &k1, &k2}, {}, options), UsageError);
+}
+
+TEST(Animation, RestMeshWeightsEverySegment) {
+  const TriangleMesh k0 = unit_box(), k1 = box_pulled_by(0.5);
+  InterpolationOptions options;
+  options.frames = 5;
+  const TriangleMesh rest = unit_box();
+  options.rest = &rest;
+  const Interpolation result = interpolate_sequence({&k0, &k1}, {0, 2, 4, 6}, options);
+  for (const FrameReport& r : result.reports)
+    EXPECT_NEAR(result.frames[r.frame][1].x(), 1.0 + 0.5 * r.t, 1e-3) << r.frame;
+}
+
+}  // namespace
+}  // namespace shellmorph

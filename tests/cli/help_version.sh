@@ -44,7 +44,7 @@ done
 echo "# shellmorph interpolate --help"
 for spelling in --help -h; do
   expect_usage_text "shellmorph interpolate $spelling" \
-    '^usage: shellmorph interpolate SOURCE TARGET -o OUT\.\{gltf,glb\}' \
+    '^usage: shellmorph interpolate SOURCE TARGET \[KEYFRAME\.\.\.\] -o OUT\.\{gltf,glb\}' \
     '--pins FILE' '--frames N +frames including both keyframes, 2 to 257' '--fps F' \
     '--stretch L' '--bend M' '--volume N' '--max-iterations K' '--no-extrapolate' \
     '-v, --verbose' 'exit codes: 0 success, 1 usage, 2 bad input, 3 solver failure, 4 cannot write' \

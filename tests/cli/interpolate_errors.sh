@@ -193,13 +193,14 @@ expect_rejected 1 "--stretch: 0 is out of range" -- "$BOX" "$PULLED" --stretch 0
 expect_rejected 1 "--bend: -1 is out of range" -- "$BOX" "$PULLED" --bend -1
 expect_rejected 1 "--volume: 'x' is not a number" -- "$BOX" "$PULLED" --volume x
 expect_rejected 1 "--max-iterations: 0 is out of range" -- "$BOX" "$PULLED" --max-iterations 0
-expect_rejected 1 "got 3 files" -- "$BOX" "$PULLED" "$PULLED"
+# A third keyframe that does not match is bad input (more keyframes are a sequence).
+expect_rejected 2 "tube.obj" "vertices" -- "$BOX" "$PULLED" "$SAMPLES/tube.obj"
 expect_rejected 1 "got 1 files" -- "$BOX"
 expect_rejected 1 "got 0 files" --
 # The usage errors are found before any file is read.
 expect_rejected 1 "--frames: 0 is out of range" -- "$IN/missing.obj" "$PULLED" --frames 0
 
-expect_failure 1 "interpolate takes SOURCE and TARGET (got 0 files" -- "$SHELLMORPH" interpolate
+expect_failure 1 "interpolate takes SOURCE and TARGET, or more keyframes (got 0 files" -- "$SHELLMORPH" interpolate
 expect_failure 1 "missing -o OUT.glb or -o OUT.gltf" -- "$SHELLMORPH" interpolate "$BOX" "$PULLED"
 expect_failure 1 "-o: missing value" -- "$SHELLMORPH" interpolate "$BOX" "$PULLED" -o
 expect_failure 1 "--pins: missing value" -- "$SHELLMORPH" interpolate "$BOX" "$PULLED" -o "$OUT/new.glb" --pins
