@@ -249,12 +249,16 @@ std::vector<int> preview_frame_indices(int frame_count, int count) {
   return indices;
 }
 
-Image render_contact_sheet(const AnimationFrames& animation, const PreviewOptions& options) {
+namespace {
+
+//! The sheet drawn `factor` times larger in each direction (for smoothing):
+//! tiles of factor * (width / tiles) pixels.
+Image render_sheet(const AnimationFrames& animation, const PreviewOptions& options, int factor) {
   const int frame_count = static_cast<int>(animation.frames.size());
   const std::vector<int> chosen = preview_frame_indices(frame_count, options.frames);
   Image image;
-  image.width = options.width;
-  image.height = options.height;
+  image.width = options.width * factor;
+  image.height = options.height * factor;
   image.rgb.resize(static_cast<size_t>(image.width) * image.height * 3);
   for (size_t i = 0; i < image.rgb.size(); ++i) image.rgb[i] = kPreviewBackground[i % 3];
 
@@ -267,10 +271,10 @@ Image render_contact_sheet(const AnimationFrames& animation, const PreviewOption
       high = high.cwiseMax(camera.view(p));
     }
   const int tiles = static_cast<int>(chosen.size());
-  const int tile_width = options.width / options.frames;
-  const int gap = tile_width > 20 ? 2 : 0;  // a thin background line between tiles
+  const int tile_width = options.width / tiles * factor;
+  const int gap = tile_width > 20 * factor ? 2 * factor : 0;  // a background line between tiles
   const Vec3 extent = (high - low).cwiseMax(Vec3::Constant(1e-12));
-  const double scale = 0.9 * std::min((tile_width - gap) / extent.x(), options.height / extent.y());
+  const double scale = 0.9 * std::min((tile_width - gap) / extent.x(), image.height / extent.y());
 
   const std::vector<Vec3>& first = animation.frames.front();
   const std::vector<Vec3>& last = animation.frames.back();
@@ -281,7 +285,7 @@ Image render_contact_sheet(const AnimationFrames& animation, const PreviewOption
     Tile tile;
     tile.x0 = i * tile_width + gap / 2;
     tile.width = tile_width - gap;
-    tile.height = options.height;
+    tile.height = image.height;
     tile.scale = scale;
     tile.cx = (low.x() + high.x()) / 2;
     tile.cy = (low.y() + high.y()) / 2;
@@ -295,6 +299,32 @@ Image render_contact_sheet(const AnimationFrames& animation, const PreviewOption
     }
     draw_mesh(image, tile, camera, animation.triangles, animation.frames[k], mesh_colour, 1.0);
   }
+  return image;
+}
+
+}  // namespace
+
+Image render_contact_sheet(const AnimationFrames& animation, const PreviewOptions& options) {
+  // Drawn 3 times larger and averaged down: smooth edges; a pixel is
+  // exactly background only where no sample hit the mesh.
+  constexpr int kFactor = 3;
+  const Image large = render_sheet(animation, options, kFactor);
+  Image image;
+  image.width = options.width;
+  image.height = options.height;
+  image.rgb.resize(static_cast<size_t>(image.width) * image.height * 3);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        int sum = 0;
+        for (int dy = 0; dy < kFactor; ++dy)
+          for (int dx = 0; dx < kFactor; ++dx)
+            sum += large.rgb[3 * ((static_cast<size_t>(y) * kFactor + dy) * large.width +
+                                  x * kFactor + dx) +
+                             c];
+        image.rgb[3 * (static_cast<size_t>(y) * image.width + x) + c] =
+            static_cast<std::uint8_t>((sum + kFactor * kFactor / 2) / (kFactor * kFactor));
+      }
   return image;
 }
 
