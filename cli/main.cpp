@@ -56,7 +56,7 @@ int dispatch(const std::vector<std::string>& args) {
   if (command == "batch") return cli::run_batch(rest);
   if (command == "preview") return cli::run_preview(rest);
   throw UsageError("unknown command '" + command +
-                   "' (expected interpolate or energy; see "
+                   "' (expected interpolate, energy, check, compare, batch or preview; see "
                    "'shellmorph --help')");
 }
 
