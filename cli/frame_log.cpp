@@ -46,6 +46,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
   const FrameQuality q = measure_quality(segment.model(), targets, positions);
   const std::vector<std::string> fields = {"\"type\":\"frame\"",
                                            field("frame", r.frame),
+                                           field("segment", r.segment),
                                            field("t", r.t),
                                            field("solves", r.solves),
                                            field("iterations", r.solve.iterations),

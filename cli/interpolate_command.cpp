@@ -376,13 +376,13 @@ int run_interpolate(const std::vector<std::string>& args) {
                      "at most T targets, --frames-dir DIR one mesh per frame)");
   std::unique_ptr<ProgressBar> progress;
   if (isatty(STDERR_FILENO) && !s.verbose && !s.quiet)
-    progress = std::make_unique<ProgressBar>(frames - 2);
-  int iterations = 0;
+    progress = std::make_unique<ProgressBar>(frames - static_cast<int>(keyframes.size()));
+  int iterations = 0, solved = 0;  // for the progress bar: keyframes are not solved
   const Interpolation animation =
       interpolate_sequence(keyframes, pins, interpolation, [&](const FrameReport& r) {
         iterations += r.solve.iterations;
         report_frame(r, frames, s.verbose, s.quiet, progress.get());
-        if (progress) progress->update(r.frame, iterations);
+        if (progress) progress->update(++solved, iterations);
       });
   if (progress) progress->finish();
   if (log) {

@@ -24,7 +24,7 @@ check_log() {
   python3 - "$1" "$PROJECT/man/shellmorph.1" <<'PY'
 import json, re, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
-frame_keys = ["type", "frame", "t", "solves", "iterations", "factorizations", "stretch", "bend",
+frame_keys = ["type", "frame", "segment", "t", "solves", "iterations", "factorizations", "stretch", "bend",
               "volume", "energy", "edge_length_error", "dihedral_error", "volume_error", "seconds",
               "converged"]
 summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "iterations",
