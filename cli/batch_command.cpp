@@ -22,7 +22,8 @@ const char* const kHelp =
     "  {\"source\":\"a.obj\", \"target\":\"b.obj\", \"output\":\"ab.glb\", \"pins\":[\"p.txt\"],\n"
     "   \"frames\":24, \"fps\":24, \"stretch\":1, \"bend\":1, \"volume\":0}\n"
     "source, target and output are required, the rest optional (as interpolate's\n"
-    "options of the same names); paths are relative to the working directory.\n"
+    "options of the same names; \"log\": a --log file). Paths are relative to the\n"
+    "working directory.\n"
     "Blank lines are skipped. A failed job does not stop the batch: its error is\n"
     "printed with its line number, and a summary line ends the run on stderr.\n"
     "\n"
@@ -91,14 +92,16 @@ std::vector<std::string> job_arguments(const std::string& line, bool quiet) {
       } else {
         throw InputError("\"pins\" must be a file name or a list of them");
       }
+    } else if (key == "log") {
+      args.insert(args.end(), {"--log", path_text(value, key)});
     } else if (key == "frames") {
       args.insert(args.end(), {"--frames", number_text(value, key, true)});
     } else if (key == "fps" || key == "stretch" || key == "bend" || key == "volume") {
       args.insert(args.end(), {"--" + key, number_text(value, key, false)});
     } else {
       throw InputError("unknown key \"" + key +
-                       "\" (expected source, target, output, pins, frames, fps, stretch, "
-                       "bend, volume)");
+                       "\" (expected source, target, output, pins, log, frames, fps, "
+                       "stretch, bend, volume)");
     }
   }
   if (quiet) args.push_back("--quiet");

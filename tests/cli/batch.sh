@@ -20,12 +20,13 @@ cat >jobs.jsonl <<'JSON'
 {"source":"box.obj","target":"box_pulled.obj","output":"f.glb","frames":1}
 {"source":"box.obj","target":"box_pulled.obj","output":"g.glb","frames":3,"colour":"red"}
 not json
-{"source":"box.obj","target":"box_pulled.obj","output":"i.glb","frames":3}
+{"source":"box.obj","target":"box_pulled.obj","output":"i.glb","frames":3,"log":"i.jsonl"}
 JSON
 
 run_command "$SHELLMORPH" batch jobs.jsonl
 check "a manifest with failing jobs: exit 2 (the first failure: missing.obj)" -- test "$RC" -eq 2
 check "  ... the good jobs ran, before and after the failures" -- test -s a.glb -a -s b.gltf -a -s i.glb
+check "  ... job 9's log: 1 frame line and the summary" -- test "$(wc -l <i.jsonl)" -eq 2
 check "  ... no output for the failed jobs" -- test ! -e c.glb -a ! -e e.glb -a ! -e f.glb -a ! -e g.glb
 check "  ... each failure printed with its line number" -- bash -c "
   grep -q '^error: jobs.jsonl:3: .*missing.obj' '$ERR_FILE' &&
