@@ -377,26 +377,28 @@ int run_interpolate(const std::vector<std::string>& args) {
   std::unique_ptr<ProgressBar> progress;
   if (isatty(STDERR_FILENO) && !s.verbose && !s.quiet)
     progress = std::make_unique<ProgressBar>(frames - static_cast<int>(keyframes.size()));
-  int iterations = 0, solved = 0;  // for the progress bar: keyframes are not solved
-  const Interpolation animation =
-      interpolate_sequence(keyframes, pins, interpolation, [&](const FrameReport& r) {
-        iterations += r.solve.iterations;
-        report_frame(r, frames, s.verbose, s.quiet, progress.get());
-        if (progress) progress->update(++solved, iterations);
-      });
-  if (progress) progress->finish();
-  if (log) {
-    std::unique_ptr<SegmentModel> segment;
-    int segment_number = -1;
-    for (const FrameReport& r : animation.reports) {
-      if (!segment || r.segment != segment_number) {
-        segment_number = r.segment;
-        segment = std::make_unique<SegmentModel>(*keyframes[r.segment], *keyframes[r.segment + 1],
-                                                 interpolation);
-      }
-      log->write_frame(r, *segment, animation.frames[r.frame]);
+  int iterations = 0, solved = 0;         // for the progress bar: keyframes are not solved
+  std::unique_ptr<SegmentModel> segment;  // the log's energy model, per segment
+  int segment_number = -1;
+  auto write_log_line = [&](FrameLog& to, const FrameReport& r,
+                            const std::vector<Vec3>& positions) {
+    if (!segment || segment_number != r.segment) {
+      segment_number = r.segment;
+      segment = std::make_unique<SegmentModel>(*keyframes[r.segment], *keyframes[r.segment + 1],
+                                               interpolation);
     }
-  }
+    to.write_frame(r, *segment, positions);
+  };
+  const Interpolation animation =
+      interpolate_sequence(keyframes, pins, interpolation,
+                           [&](const FrameReport& r, const std::vector<Vec3>& positions) {
+                             iterations += r.solve.iterations;
+                             report_frame(r, frames, s.verbose, s.quiet, progress.get());
+                             if (progress) progress->update(++solved, iterations);
+                             // Streamed as frames are done: a farm tails the log.
+                             if (log) write_log_line(*log, r, positions);
+                           });
+  if (progress) progress->finish();
   if (!s.quiet) report_substeps(animation.reports);
   const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
   if (!crossing.empty() && !s.quiet)

@@ -273,7 +273,7 @@ Interpolation interpolate_sequence(const std::vector<const TriangleMesh*>& keyfr
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.frames.push_back(stepper->positions());
     result.reports.push_back(report);
-    if (on_frame) on_frame(report);
+    if (on_frame) on_frame(report, result.frames.back());
   }
   return result;
 }

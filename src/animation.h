@@ -55,7 +55,8 @@ struct Interpolation {
 };
 
 //! Called after each solved frame (progress, warnings).
-using FrameCallback = std::function<void(const FrameReport&)>;
+//! Gets the frame's report and its solved positions as soon as it is done.
+using FrameCallback = std::function<void(const FrameReport&, const std::vector<Vec3>&)>;
 
 //! Interpolates source -> target.
 //! \pre the meshes are validated and have the same triangles
