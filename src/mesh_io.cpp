@@ -711,9 +711,7 @@ void check_off_text(const std::string& path) {
   }
 }
 
-//! One line of a PLY header, checked: OpenMesh's reader writes through a
-//! null pointer on a property before any element, and allocates whatever an
-//! element count says.
+//! The scalar types a PLY property may have.
 bool is_ply_type(std::string_view word) {
   for (const std::string_view type :
        {"char", "uchar", "short", "ushort", "int", "uint", "float", "double", "int8", "uint8",
@@ -723,9 +721,19 @@ bool is_ply_type(std::string_view word) {
   return false;
 }
 
+//! A PLY element as its header declares it.
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<bool> list_properties;  //!< per property: a list (length, then values)
+};
+
+//! One line of a PLY header, checked and recorded: OpenMesh's reader writes
+//! through a null pointer on a property before any element, loops on an
+//! unknown format, and allocates whatever an element count says.
 void check_ply_header_line(const std::string& path, int line,
                            const std::vector<std::string_view>& words, std::size_t data_bytes,
-                           bool& in_element) {
+                           std::vector<PlyElement>& elements, bool& ascii) {
   const std::string_view key = words[0];
   const auto fail = [&](const std::string& what) {
     throw InputError(line_of(path, line) + ": " + what);
@@ -740,10 +748,11 @@ void check_ply_header_line(const std::string& path, int line,
           "malformed format line (expected 'format ascii 1.0', 'format binary_little_endian "
           "1.0' or 'format binary_big_endian 1.0')");
     }
+    ascii = words[1] == "ascii";
     return;
   }
   if (key == "property") {
-    if (!in_element) fail("property before any element (expected 'element NAME COUNT' first)");
+    if (elements.empty()) fail("property before any element (expected 'element NAME COUNT' first)");
     const bool list =
         words.size() == 5 && words[1] == "list" && is_ply_type(words[2]) && is_ply_type(words[3]);
     if (!list && !(words.size() == 3 && is_ply_type(words[1]))) {
@@ -752,6 +761,7 @@ void check_ply_header_line(const std::string& path, int line,
           "TYPE NAME', TYPE one of char, uchar, short, ushort, int, uint, float, double, or "
           "int8 ... float64)");
     }
+    elements.back().list_properties.push_back(list);
     return;
   }
   if (key != "element") {
@@ -766,11 +776,67 @@ void check_ply_header_line(const std::string& path, int line,
          " entries, the file has " + std::to_string(data_bytes) +
          " bytes after its header (expected at least one byte per entry; cut short?)");
   }
-  in_element = true;
+  elements.push_back({std::string(words[1]), count, {}});
+}
+
+//! One entry of an ASCII PLY element: a line with one number per property,
+//! a list being its length and then that many numbers.
+void check_ply_entry(const std::string& path, const DataLine& line, const PlyElement& element,
+                     long long entry) {
+  const auto fail = [&](const std::string& what) {
+    throw InputError(line_of(path, line.number) + ": " + element.name + " " +
+                     std::to_string(entry) + ": " + what);
+  };
+  std::size_t word = 0;
+  for (const bool list : element.list_properties) {
+    long long values = 1;
+    if (list) {
+      if (word >= line.words.size()) fail("too few numbers (expected one per property)");
+      if (!parse_whole(line.words[word], values) || values < 0) {
+        fail("'" + std::string(line.words[word].substr(0, 40)) +
+             "' is not a list length (expected a whole number from 0)");
+      }
+      ++word;
+    }
+    for (long long k = 0; k < values; ++k, ++word) {
+      double value = 0;
+      if (word >= line.words.size()) fail("too few numbers (expected one per property)");
+      if (!parse_whole(line.words[word], value))
+        fail("'" + std::string(line.words[word].substr(0, 40)) + "' is not a number");
+    }
+  }
+  if (word != line.words.size()) {
+    fail(std::to_string(line.words.size()) + " numbers, the header describes " +
+         std::to_string(word) + " (expected one entry per line)");
+  }
+}
+
+//! OpenMesh's ASCII PLY reader does not notice missing entries and, on a
+//! word that is not a number, stops advancing and fills memory. Every entry
+//! is checked first, one per line.
+void check_ply_ascii_data(const std::string& path, const std::string& bytes, std::size_t data_start,
+                          const std::vector<PlyElement>& elements) {
+  const int header_lines =
+      static_cast<int>(std::count(bytes.begin(), bytes.begin() + data_start, '\n')) + 1;
+  std::vector<DataLine> lines = off_data_lines(bytes);
+  std::size_t next = 0;
+  while (next < lines.size() && lines[next].number <= header_lines) ++next;
+  for (const PlyElement& element : elements) {
+    for (long long entry = 0; entry < element.count; ++entry, ++next) {
+      if (next >= lines.size()) {
+        throw InputError(path + ": cannot read: truncated: element " + element.name +
+                         " announces " + std::to_string(element.count) +
+                         " entries, the file ends after " + std::to_string(entry) +
+                         " (expected one line each)");
+      }
+      check_ply_entry(path, lines[next], element, entry);
+    }
+  }
 }
 
 //! OpenMesh's PLY reader trusts its header: without "end_header" (a file cut
-//! inside its header) it loops forever. So the header is checked first.
+//! inside its header) it loops forever. So the header is checked first, and
+//! the data of an ASCII file.
 void check_ply_header(const std::string& path) {
   const std::string bytes = read_whole_file(path);
   if (bytes.compare(0, 3, "ply") != 0) return;  // not PLY at all: OpenMesh says so
@@ -785,11 +851,13 @@ void check_ply_header(const std::string& path) {
   const std::size_t data_start = bytes.find('\n', end + 1);
   const std::size_t data_bytes =
       data_start == std::string::npos ? 0 : bytes.size() - data_start - 1;
-  bool in_element = false;
+  std::vector<PlyElement> elements;
+  bool ascii = false;
   for_each_line(bytes.substr(0, end), [&](int line, const std::vector<std::string_view>& words) {
     if (line > 1 && !words.empty())
-      check_ply_header_line(path, line, words, data_bytes, in_element);
+      check_ply_header_line(path, line, words, data_bytes, elements, ascii);
   });
+  if (ascii) check_ply_ascii_data(path, bytes, data_start, elements);
 }
 
 RawMesh read_with_openmesh(const std::string& path, const std::string& extension) {
