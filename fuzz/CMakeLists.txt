@@ -19,6 +19,8 @@ endif()
 # libFuzzer's main(). UBSan findings abort, so the fuzzer sees them.
 set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 add_compile_options(${sanitizers} -fsanitize=fuzzer-no-link)
+# As in scripts/sanitize.sh: Eigen must allocate as the prebuilt Ceres does.
+add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 add_link_options(${sanitizers})
 
 set(SHELLMORPH_BUILD_TESTS OFF CACHE BOOL "" FORCE)

@@ -7,7 +7,12 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$here/scripts/install-deps.sh"
 build=$here/build-asan
+# Eigen stops trusting malloc's alignment under ASan and then frees with its
+# own scheme what the (uninstrumented) Ceres library malloc'ed: a false
+# heap-buffer-overflow. Ceres was built trusting glibc's 16-byte alignment, so
+# this build does too.
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+flags+=" -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   -DSHELLMORPH_BUILD_BENCH=OFF >&2
