@@ -19,6 +19,9 @@ class CeresFrameSolver {
   ~CeresFrameSolver();
 
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
+  //! The positions and the example weights together (FrameSolver::solve_weights),
+  //! with the blocks of make_example_weight_blocks.
+  FrameResult solve_weights(std::vector<double>& alpha, std::vector<Vec3>& positions);
 
  private:
   struct Impl;

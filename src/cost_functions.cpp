@@ -91,27 +91,91 @@ bool VolumeCost::Evaluate(double const* const* x, double* residual, double** jac
   return std::isfinite(residual[0]);
 }
 
-void make_cost_blocks(
-    const ShellModel& model, const ShellQuantities& targets,
-    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
+ExampleWeightsCost::ExampleWeightsCost(
+    const std::function<ceres::CostFunction*(const double*)>& make_inner, double weight,
+    double rest, std::vector<double> deltas)
+    : inner_(make_inner(&target_)), weight_(weight), rest_(rest), deltas_(std::move(deltas)) {
+  set_num_residuals(1);
+  *mutable_parameter_block_sizes() = inner_->parameter_block_sizes();
+  mutable_parameter_block_sizes()->push_back(static_cast<int>(deltas_.size()));
+}
+
+bool ExampleWeightsCost::Evaluate(double const* const* x, double* residual,
+                                  double** jacobians) const {
+  const size_t alpha_block = inner_->parameter_block_sizes().size();
+  const double* alpha = x[alpha_block];
+  target_ = rest_;
+  for (size_t i = 0; i < deltas_.size(); ++i) target_ += alpha[i] * deltas_[i];
+  if (!inner_->Evaluate(x, residual, jacobians)) return false;
+  if (jacobians != nullptr && jacobians[alpha_block] != nullptr)
+    for (size_t i = 0; i < deltas_.size(); ++i) jacobians[alpha_block][i] = -weight_ * deltas_[i];
+  return true;
+}
+
+namespace {
+
+//! Calls `visit(kind, element, weight, vertices, make)` for every element of
+//! the model in block order (edges, wedges, closed components); `make`
+//! creates the element's block reading its target from a given address.
+template <typename Visit>
+void for_each_block(const ShellModel& model, Visit visit) {
   const ShellTopology& topology = model.topology();
   const ShellWeights& w = model.weights();
   for (size_t e = 0; e < topology.edges.size(); ++e) {
     const Edge& edge = topology.edges[e];
-    add(EdgeLengthCost::Create(w.stretch[e], &targets.lengths[e]), {edge.i, edge.j},
-        BlockKind::edge);
+    const double weight = w.stretch[e];
+    visit(BlockKind::edge, e, weight, std::vector<int>{edge.i, edge.j},
+          [weight](const double* target) { return EdgeLengthCost::Create(weight, target); });
   }
   for (size_t i = 0; i < topology.wedges.size(); ++i) {
     const Wedge& wedge = topology.wedges[i];
-    add(DihedralAngleCost::Create(w.bend[i], &targets.angles[i]),
-        {wedge.i, wedge.j, wedge.k, wedge.l}, BlockKind::wedge);
+    const double weight = w.bend[i];
+    visit(BlockKind::wedge, i, weight, std::vector<int>{wedge.i, wedge.j, wedge.k, wedge.l},
+          [weight](const double* target) { return DihedralAngleCost::Create(weight, target); });
   }
   for (size_t c = 0; c < topology.closed_components.size(); ++c) {
-    const std::vector<int> vertices = component_vertices(topology.closed_components[c]);
-    add(VolumeCost::Create(topology.closed_components[c], vertices, w.volume[c],
-                           &targets.volumes[c]),
-        vertices, BlockKind::volume);
+    const std::vector<Triangle>& triangles = topology.closed_components[c];
+    const std::vector<int> vertices = component_vertices(triangles);
+    const double weight = w.volume[c];
+    visit(BlockKind::volume, c, weight, vertices, [&, weight](const double* target) {
+      return VolumeCost::Create(triangles, vertices, weight, target);
+    });
   }
+}
+
+//! Where element `index`'s value is among the quantities of its kind.
+const double* quantity(const ShellQuantities& q, BlockKind kind, size_t index) {
+  switch (kind) {
+    case BlockKind::edge: return &q.lengths[index];
+    case BlockKind::wedge: return &q.angles[index];
+    case BlockKind::volume: break;
+  }
+  return &q.volumes[index];
+}
+
+}  // namespace
+
+void make_cost_blocks(
+    const ShellModel& model, const ShellQuantities& targets,
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
+  for_each_block(model, [&](BlockKind kind, size_t index, double, const std::vector<int>& vertices,
+                            const auto& make) {
+    add(make(quantity(targets, kind, index)), vertices, kind);
+  });
+}
+
+void make_example_weight_blocks(
+    const ShellModel& model,
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
+  for_each_block(model, [&](BlockKind kind, size_t index, double weight,
+                            const std::vector<int>& vertices, const auto& make) {
+    std::vector<double> deltas;
+    for (int i = 0; i < model.example_count(); ++i)
+      deltas.push_back(*quantity(model.example_delta(i), kind, index));
+    add(new ExampleWeightsCost(make, weight, *quantity(model.rest(), kind, index),
+                               std::move(deltas)),
+        vertices, kind);
+  });
 }
 
 }  // namespace shellmorph

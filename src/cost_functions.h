@@ -10,6 +10,7 @@
 #include <ceres/sized_cost_function.h>
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace shellmorph {
@@ -71,12 +72,41 @@ std::vector<int> component_vertices(const std::vector<Triangle>& triangles);
 
 enum class BlockKind { edge, wedge, volume };
 
+//! A block of the shell energy whose target is blended from example weights
+//! alpha (DESIGN.md §3): r(x, alpha) = inner(x; rest + sum_i alpha_i delta_i).
+//! Parameters: the inner block's, then alpha (one value per example). Every
+//! inner block's residual is w (q(x) - q*), so dr/dalpha_i = -w delta_i.
+//! The blended target lives in this object: Ceres evaluates a residual block
+//! from one thread at a time, which is all this needs.
+class ExampleWeightsCost final : public ceres::CostFunction {
+ public:
+  //! \param make_inner creates the inner block reading its target from the
+  //!        address it is given (this object's)
+  ExampleWeightsCost(const std::function<ceres::CostFunction*(const double*)>& make_inner,
+                     double weight, double rest, std::vector<double> deltas);
+  bool Evaluate(double const* const* x, double* residual, double** jacobians) const override;
+
+ private:
+  mutable double target_ = 0;
+  std::unique_ptr<ceres::CostFunction> inner_;
+  double weight_, rest_;
+  std::vector<double> deltas_;  //!< per example
+};
+
 //! Creates every residual block of the model, reading its targets from
 //! `targets` (which must outlive the blocks), in a fixed order: edges,
 //! wedges, closed components. `add` takes ownership of each cost function
 //! and gets the mesh vertices of its parameter blocks, in order.
 void make_cost_blocks(
     const ShellModel& model, const ShellQuantities& targets,
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add);
+
+//! The same blocks, in the same order, each wrapped in an ExampleWeightsCost
+//! of the model's examples: the energy as a function of positions and
+//! example weights, for solving the weights too (deformation). `add` gets the
+//! mesh vertices of the parameter blocks before alpha.
+void make_example_weight_blocks(
+    const ShellModel& model,
     const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add);
 
 }  // namespace shellmorph

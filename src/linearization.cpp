@@ -61,6 +61,8 @@ struct ShellLinearization::Impl {
                      Eigen::MatrixXd* volume_rows);
   void assemble_hessian(double* hessian) const;
   void assemble_gradient(Eigen::VectorXd& gradient) const;
+  void build_weight_columns(const ShellModel& model);
+  void assemble_weights(const Eigen::MatrixXd& volume_rows, WeightLinearization& out) const;
 
   int threads;
   std::vector<int> unknown_of;  //!< vertex -> block column, -1 when fixed
@@ -71,6 +73,12 @@ struct ShellLinearization::Impl {
   std::vector<double> residuals;  //!< per local block, from the last evaluation
   std::vector<double> jacobians;  //!< 12 per local block
   std::vector<char> evaluated;    //!< per local block: Evaluate succeeded
+  std::vector<double> volume_residuals;  //!< per volume block, from the last evaluation
+
+  //! J_alpha: column i is dr/dalpha_i = -w delta_i, per local block
+  //! (local_weight_columns[i]) and per volume block (volume_weight_columns[i]).
+  std::vector<std::vector<double>> local_weight_columns, volume_weight_columns;
+  Eigen::MatrixXd weight_gram;
 
   std::vector<int> column_start, row_index, diagonal;
   Gather hessian_gather;   //!< per block column: (block, pair)
@@ -107,8 +115,68 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
   residuals.resize(local.size());
   jacobians.resize(12 * local.size());
   evaluated.resize(local.size());
+  volume_residuals.assign(volumes.size(), 0.0);
   build_pattern();
   build_gathers();
+  build_weight_columns(model);
+}
+
+// Every block's residual is w (q(x) - q*) and the targets are
+// rest + sum_i alpha_i delta_i, so dr/dalpha_i = -w delta_i.
+void ShellLinearization::Impl::build_weight_columns(const ShellModel& model) {
+  const ShellWeights& w = model.weights();
+  const int k = model.example_count();
+  const size_t edges = w.stretch.size();
+  local_weight_columns.assign(k, std::vector<double>(local.size()));
+  volume_weight_columns.assign(k, std::vector<double>(volumes.size()));
+  for (int i = 0; i < k; ++i) {
+    const ShellQuantities& delta = model.example_delta(i);
+    for (size_t b = 0; b < local.size(); ++b)
+      local_weight_columns[i][b] = b < edges ? -w.stretch[b] * delta.lengths[b]
+                                             : -w.bend[b - edges] * delta.angles[b - edges];
+    for (size_t c = 0; c < volumes.size(); ++c)
+      volume_weight_columns[i][c] = -w.volume[c] * delta.volumes[c];
+  }
+  weight_gram.resize(k, k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      double sum = 0;
+      for (size_t b = 0; b < local.size(); ++b)
+        sum += local_weight_columns[i][b] * local_weight_columns[j][b];
+      for (size_t c = 0; c < volumes.size(); ++c)
+        sum += volume_weight_columns[i][c] * volume_weight_columns[j][c];
+      weight_gram(i, j) = sum;
+    }
+}
+
+// J_x^T J_alpha gathered per column like the gradient (J_x^T r), with the
+// weight columns in place of the residuals; J_alpha^T r in block order.
+void ShellLinearization::Impl::assemble_weights(const Eigen::MatrixXd& volume_rows,
+                                                WeightLinearization& out) const {
+  const int k = static_cast<int>(local_weight_columns.size());
+  out.cross.resize(3 * columns, k);
+  out.gradient.resize(k);
+  for (int i = 0; i < k; ++i) {
+    const std::vector<double>& a = local_weight_columns[i];
+    parallel_for(columns, threads, [&](int begin, int end) {
+      for (int u = begin; u < end; ++u) {
+        double sum[3] = {0, 0, 0};
+        for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
+          const Contribution& contribution = gradient_gather.entries[e];
+          const double* j = &jacobians[12 * contribution.block + 3 * contribution.part];
+          for (int d = 0; d < 3; ++d) sum[d] += a[contribution.block] * j[d];
+        }
+        for (int d = 0; d < 3; ++d) out.cross(3 * u + d, i) = sum[d];
+      }
+    });
+    double g = 0;
+    for (size_t b = 0; b < local.size(); ++b) g += a[b] * residuals[b];
+    for (size_t c = 0; c < volumes.size(); ++c) {
+      out.cross.col(i) += volume_weight_columns[i][c] * volume_rows.col(c);
+      g += volume_weight_columns[i][c] * volume_residuals[c];
+    }
+    out.gradient[i] = g;
+  }
 }
 
 // The pattern holds, for each block column b, the 3x3 blocks of the rows
@@ -218,7 +286,7 @@ double ShellLinearization::Impl::add_volumes(const std::vector<Vec3>& x, Eigen::
       parameters[s] = x[block.vertices[s]].data();
       jacobian_slots[s] = unknown_of[block.vertices[s]] >= 0 ? &block.jacobian[3 * s] : nullptr;
     }
-    double r = 0;
+    double& r = volume_residuals[c];
     if (!block.cost->Evaluate(parameters.data(), &r, gradient ? jacobian_slots.data() : nullptr))
       return kInfinity;
     energy += 0.5 * r * r;
@@ -298,14 +366,19 @@ double ShellLinearization::energy(const std::vector<Vec3>& x) {
 }
 
 double ShellLinearization::linearize(const std::vector<Vec3>& x, double* hessian,
-                                     Eigen::VectorXd& gradient, Eigen::MatrixXd& volume_rows) {
+                                     Eigen::VectorXd& gradient, Eigen::MatrixXd& volume_rows,
+                                     WeightLinearization* weights) {
   if (!impl_->evaluate_blocks(x, true)) return kInfinity;
   gradient.resize(unknowns());
   volume_rows.resize(unknowns(), volume_count());
   impl_->assemble_hessian(hessian);
   impl_->assemble_gradient(gradient);
   const double energy = impl_->sum_local_energy() + impl_->add_volumes(x, &gradient, &volume_rows);
-  return std::isfinite(energy) ? energy : kInfinity;
+  if (!std::isfinite(energy)) return kInfinity;
+  if (weights != nullptr) impl_->assemble_weights(volume_rows, *weights);
+  return energy;
 }
+
+const Eigen::MatrixXd& ShellLinearization::weight_gram() const { return impl_->weight_gram; }
 
 }  // namespace shellmorph

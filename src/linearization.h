@@ -14,6 +14,14 @@
 
 namespace shellmorph {
 
+//! The linearization with respect to the model's example weights alpha,
+//! for solving them together with the positions (deformation). The targets
+//! are linear in alpha, so J_alpha does not depend on x or alpha.
+struct WeightLinearization {
+  Eigen::MatrixXd cross;     //!< J_x^T J_alpha: unknowns() x examples
+  Eigen::VectorXd gradient;  //!< J_alpha^T r
+};
+
 class ShellLinearization {
  public:
   //! \param fixed    per vertex: not an unknown
@@ -41,9 +49,13 @@ class ShellLinearization {
 
   //! E(x) and its linearization: J^T J of the local blocks into `hessian`
   //! (pattern order), J^T r into `gradient`, the volume blocks' rows of J into
-  //! the columns of `volume_rows`. Infinity as for energy().
+  //! the columns of `volume_rows`, and, if `weights` is given, the parts that
+  //! involve the example weights. Infinity as for energy().
   double linearize(const std::vector<Vec3>& x, double* hessian, Eigen::VectorXd& gradient,
-                   Eigen::MatrixXd& volume_rows);
+                   Eigen::MatrixXd& volume_rows, WeightLinearization* weights = nullptr);
+
+  //! J_alpha^T J_alpha: examples x examples, the same for every x and alpha.
+  const Eigen::MatrixXd& weight_gram() const;
 
  private:
   struct Impl;

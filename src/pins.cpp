@@ -1,15 +1,13 @@
 #include "pins.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <climits>
-#include <cstdio>
-#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "errors.h"
+#include "text_file.h"
 
 namespace shellmorph {
 namespace {
@@ -24,25 +22,6 @@ bool is_separator(char c) {
 bool is_digits(const std::string& text) {
   return !text.empty() &&
          std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-//! A token as the user should see it: printable, and short even when the
-//! input is a megabyte of garbage.
-std::string printable(const std::string& token) {
-  const std::size_t kShown = 40;
-  std::string result;
-  for (std::size_t i = 0; i < token.size() && i < kShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(token[i]);
-    if (c >= 0x20 && c < 0x7f && c != '\'' && c != '\\') {
-      result += static_cast<char>(c);
-    } else {
-      char escaped[8];
-      std::snprintf(escaped, sizeof(escaped), "\\x%02x", c);
-      result += escaped;
-    }
-  }
-  if (token.size() > kShown) result += "...";
-  return result;
 }
 
 //! Digits to a number, saturating at kTooLarge instead of wrapping.
@@ -140,21 +119,7 @@ std::vector<int> parse_pin_list(const std::string& text, const std::string& name
 }
 
 std::vector<int> read_pin_list(const std::string& path, int vertex_count) {
-  std::FILE* stream = std::fopen(path.c_str(), "rb");
-  if (stream == nullptr) {
-    throw InputError(path + ": cannot open (" + std::strerror(errno) + ")");
-  }
-  std::string text;
-  char buffer[65536];
-  std::size_t got = 0;
-  while ((got = std::fread(buffer, 1, sizeof(buffer), stream)) > 0) text.append(buffer, got);
-  const bool failed = std::ferror(stream) != 0;
-  const int code = errno;
-  std::fclose(stream);
-  if (failed) {
-    throw InputError(path + ": cannot read (" + std::strerror(code) + ")");
-  }
-  return parse_pin_list(text, path, vertex_count);
+  return parse_pin_list(read_text_file(path), path, vertex_count);
 }
 
 }  // namespace shellmorph

@@ -81,6 +81,9 @@ class ShellModel {
   const ShellWeights& weights() const { return weights_; }
   const ShellQuantities& rest() const { return rest_; }
   int example_count() const { return static_cast<int>(example_deltas_.size()); }
+  //! Example i's quantities minus the rest's (angles unwrapped as above):
+  //! the derivative of targets() with respect to alpha_i.
+  const ShellQuantities& example_delta(int i) const { return example_deltas_.at(i); }
 
   //! Target quantities at example weights alpha (one per example).
   ShellQuantities targets(const std::vector<double>& alpha) const;

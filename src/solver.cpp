@@ -43,8 +43,13 @@ struct FrameSolver::Impl {
   Eigen::VectorXd precondition(const Eigen::VectorXd& r);
   Eigen::VectorXd multiply(const Eigen::VectorXd& p, double damping);
   bool conjugate_gradients(double damping, Eigen::VectorXd& step, int& iterations);
-  FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
+  bool weight_step(double damping, Eigen::VectorXd& step, Eigen::VectorXd& alpha_step);
+  //! Minimizes over the positions, and over alpha too when it is given (the
+  //! targets are then model.targets(*alpha) and `targets` is ignored).
+  FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions,
+                    std::vector<double>* alpha);
 
+  const ShellModel& model;
   SolverOptions options;
   double length_scale;
   ShellLinearization linearization;
@@ -61,11 +66,14 @@ struct FrameSolver::Impl {
   Eigen::LDLT<Eigen::MatrixXd> capacitance;  //!< I + U^T F^-1 U
   Eigen::VectorXd gradient;                  //!< J^T r
   Eigen::MatrixXd volume_rows;               //!< one column of J^T per volume block
+  WeightLinearization weights;               //!< with alpha unknown: J_x^T J_alpha, J_alpha^T r
+  Eigen::VectorXd weight_damping_scale;      //!< D for alpha: the floored diagonal of J_alpha^T J_alpha
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
                         const SolverOptions& o)
-    : options(o),
+    : model(m),
+      options(o),
       length_scale(scale),
       linearization(m, fixed, o.threads > 0 ? o.threads : hardware_threads()) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
@@ -107,6 +115,7 @@ void FrameSolver::Impl::prepare_preconditioner() {
 }
 
 Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
+  if (unknowns == 0) return r;  // only alpha is unknown: nothing to precondition
   Eigen::VectorXd y = cholesky->solve(r);
   if (volume_rows.cols() > 0)
     y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
@@ -115,6 +124,7 @@ Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
 
 // (J^T J + damping D) p, with J^T J = the local part + U U^T.
 Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double damping) {
+  if (unknowns == 0) return p;
   Eigen::VectorXd y = cholesky->multiply(p) + damping * damping_scale.cwiseProduct(p);
   if (volume_rows.cols() > 0) y += volume_rows * (volume_rows.transpose() * p);
   return y;
@@ -149,22 +159,56 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   return false;
 }
 
+// The bordered normal equations of (x, alpha), damped,
+//   [H + damping D   B              ] [step      ]     [J_x^T r    ]
+//   [B^T             C + damping D_a] [alpha_step] = - [J_alpha^T r],
+// H = J_x^T J_x, B = J_x^T J_alpha, C = J_alpha^T J_alpha, solved by the
+// Schur complement S = C + damping D_a - B^T (H + damping D)^-1 B on alpha
+// (as small as the number of examples) with the current factor.
+bool FrameSolver::Impl::weight_step(double damping, Eigen::VectorXd& step,
+                                    Eigen::VectorXd& alpha_step) {
+  const Eigen::MatrixXd& gram = linearization.weight_gram();
+  const Eigen::Index k = gram.rows();
+  Eigen::MatrixXd solved(unknowns, k);  // (H + damping D)^-1 B
+  for (Eigen::Index i = 0; i < k; ++i) solved.col(i) = precondition(weights.cross.col(i));
+  const Eigen::VectorXd solved_gradient = precondition(gradient);
+  Eigen::MatrixXd schur = gram - weights.cross.transpose() * solved;
+  schur.diagonal() += damping * weight_damping_scale;
+  const Eigen::LDLT<Eigen::MatrixXd> factor(schur);
+  if (factor.info() != Eigen::Success) return false;
+  alpha_step = factor.solve(solved.transpose() * gradient - weights.gradient);
+  step = -solved_gradient - solved * alpha_step;
+  return step.allFinite() && alpha_step.allFinite();
+}
+
 FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
-                                     std::vector<Vec3>& positions) {
-  linearization.set_targets(new_targets);
+                                     std::vector<Vec3>& positions, std::vector<double>* alpha) {
+  if (alpha && alpha->size() != static_cast<size_t>(model.example_count()))
+    throw SolverError(std::to_string(alpha->size()) + " example weights for " +
+                      std::to_string(model.example_count()) + " examples");
+  linearization.set_targets(alpha ? model.targets(*alpha) : new_targets);
+  WeightLinearization* weight_terms = alpha ? &weights : nullptr;
+  if (alpha) {
+    const Eigen::MatrixXd& gram = linearization.weight_gram();
+    const double largest = gram.rows() > 0 ? gram.diagonal().maxCoeff() : 0.0;
+    const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
+    weight_damping_scale = gram.diagonal().cwiseMax(floor);
+  }
 
   FrameResult result;
   auto timed_evaluate = [&](const std::vector<Vec3>& x, bool with_linearization) {
     ScopedTimer timer(result.evaluation_seconds);
     return with_linearization
-               ? linearization.linearize(x, cholesky->values(), gradient, volume_rows)
+               ? linearization.linearize(x, cholesky ? cholesky->values() : nullptr, gradient,
+                                         volume_rows,
+                                         weight_terms)
                : linearization.energy(x);
   };
   auto timed_factorize = [&](double damping) {
     ScopedTimer timer(result.factorization_seconds);
     return factorize(damping);
   };
-  if (unknowns == 0) {
+  if (unknowns == 0 && alpha == nullptr) {
     result.initial_energy = result.final_energy = linearization.energy(positions);
     result.converged = std::isfinite(result.final_energy);
     result.reason = "every vertex is fixed";
@@ -179,6 +223,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   undamped_diagonal.resize(unknowns);
   damping_scale.resize(unknowns);
   auto save_diagonal = [&] {
+    if (unknowns == 0) return;  // only alpha is unknown
     const double* values = cholesky->values();
     const std::vector<int>& diagonal = linearization.diagonal();
     for (int i = 0; i < unknowns; ++i) undamped_diagonal[i] = values[diagonal[i]];
@@ -192,28 +237,36 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   double damping = options.initial_damping;
   double damping_growth = 2;
   const double step_limit = options.step_tolerance * length_scale;
+  std::vector<double> trial_alpha = alpha ? *alpha : std::vector<double>();
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
     // Reuse the last factorization as a preconditioner while it keeps the
     // conjugate gradients short; refactor when it has gone stale.
-    Eigen::VectorXd step;
+    Eigen::VectorXd step, alpha_step;
     bool solved = false;
-    // The first step of a solve refactors: a new frame's start is a new shape.
-    if (factor_valid && result.iterations > 1 && last_cg_iterations <= kRefactorAfter) {
+    // The first step of a solve refactors: a new frame's start is a new
+    // shape. With alpha unknown every step does (weight_step).
+    if (factor_valid && result.iterations > 1 && last_cg_iterations <= kRefactorAfter &&
+        alpha == nullptr) {
       ScopedTimer timer(result.solve_seconds);
       solved = conjugate_gradients(damping, step, last_cg_iterations);
       result.preconditioned_iterations += last_cg_iterations;
     }
     if (!solved) {
-      ++result.factorizations;
-      if (!timed_factorize(damping)) {
+      if (unknowns > 0) ++result.factorizations;
+      if (unknowns > 0 && !timed_factorize(damping)) {
         damping = std::max(10 * damping, 1e-12);
         continue;
       }
       ScopedTimer timer(result.solve_seconds);
-      prepare_preconditioner();
-      step = precondition(-gradient);  // exact: the factor is current
+      if (unknowns > 0) prepare_preconditioner();
       last_cg_iterations = 0;
+      if (alpha == nullptr) {
+        step = precondition(-gradient);  // exact: the factor is current
+      } else if (!weight_step(damping, step, alpha_step)) {
+        damping = std::max(10 * damping, 1e-12);
+        continue;
+      }
     }
     double longest_move = 0;
     for (size_t v = 0; v < positions.size(); ++v) {
@@ -222,11 +275,26 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       trial[v] = positions[v] + step.segment<3>(u);
       longest_move = std::max(longest_move, step.segment<3>(u).norm());
     }
+    double predicted = -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0));
+    if (alpha) {
+      double longest_weight_move = 0;
+      for (size_t i = 0; i < alpha->size(); ++i) {
+        trial_alpha[i] = (*alpha)[i] + alpha_step[i];
+        longest_weight_move = std::max(longest_weight_move, std::abs(alpha_step[i]));
+      }
+      // Moving alpha as far as the step tolerance counts like moving a vertex.
+      longest_move = std::max(longest_move, longest_weight_move / options.step_tolerance *
+                                                step_limit);
+      linearization.set_targets(model.targets(trial_alpha));
+      predicted += -alpha_step.dot(weights.gradient) -
+                   step.dot(weights.cross * alpha_step) -
+                   0.5 * alpha_step.dot(linearization.weight_gram() * alpha_step);
+    }
     const double trial_energy = timed_evaluate(trial, false);
     // The decrease the linear model predicts (steps may be inexact).
-    const double predicted = -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0));
     const double actual = energy - trial_energy;
     if (!(longest_move > step_limit) && trial_energy <= energy) {
+      if (alpha) *alpha = trial_alpha;
       positions = trial;
       energy = trial_energy;
       result.converged = true;
@@ -235,6 +303,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     }
     const double gain = actual / predicted;
     if (std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) {
+      if (alpha) *alpha = trial_alpha;
       positions.swap(trial);
       energy = trial_energy;
       if (actual <= options.cost_tolerance * energy || energy <= 1e-30) {
@@ -279,7 +348,11 @@ FrameSolver::FrameSolver(const ShellModel& model, const std::vector<bool>& fixed
 FrameSolver::~FrameSolver() = default;
 
 FrameResult FrameSolver::solve(const ShellQuantities& targets, std::vector<Vec3>& positions) {
-  return impl_ ? impl_->solve(targets, positions) : reference_->solve(targets, positions);
+  return impl_ ? impl_->solve(targets, positions, nullptr) : reference_->solve(targets, positions);
+}
+
+FrameResult FrameSolver::solve_weights(std::vector<double>& alpha, std::vector<Vec3>& positions) {
+  return impl_ ? impl_->solve({}, positions, &alpha) : reference_->solve_weights(alpha, positions);
 }
 
 }  // namespace shellmorph

@@ -77,6 +77,15 @@ class FrameSolver {
   //! and the result says why.
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
 
+  //! Minimizes E over the positions and the model's example weights alpha
+  //! together (example-driven deformation, DESIGN.md §3), the targets being
+  //! model.targets(alpha). Starts from `alpha` (one per example) and
+  //! `positions`, which hold the result on return. Each step solves the
+  //! bordered normal equations [H B; B^T C] by the Schur complement on alpha,
+  //! with the same sparse factor of H (so every step factors). The stop
+  //! criterion also asks that no weight moves by more than step_tolerance.
+  FrameResult solve_weights(std::vector<double>& alpha, std::vector<Vec3>& positions);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;                   //!< the shellmorph backend

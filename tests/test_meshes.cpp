@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 
 namespace shellmorph {
@@ -18,6 +20,41 @@ TriangleMesh unit_box() {
                    {2, 6, 3}, {3, 6, 7},   // y = 1, facing +y
                    {0, 4, 2}, {2, 4, 6},   // x = 0, facing -x
                    {1, 3, 5}, {3, 7, 5}};  // x = 1, facing +x
+  return box;
+}
+
+TriangleMesh grid_box(int n) {
+  TriangleMesh box;
+  std::map<std::array<int, 3>, int> index;  // grid point -> vertex
+  auto vertex = [&](const std::array<int, 3>& p) {
+    const auto [at, added] = index.emplace(p, static_cast<int>(box.positions.size()));
+    if (added) box.positions.emplace_back(double(p[0]) / n, double(p[1]) / n, double(p[2]) / n);
+    return at->second;
+  };
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;  // e_b x e_c = e_a
+    for (int side = 0; side <= 1; ++side) {
+      for (int u = 0; u < n; ++u) {
+        for (int v = 0; v < n; ++v) {
+          auto at = [&](int du, int dv) {
+            std::array<int, 3> p{};
+            p[a] = side * n;
+            p[b] = u + du;
+            p[c] = v + dv;
+            return vertex(p);
+          };
+          const int p00 = at(0, 0), p10 = at(1, 0), p11 = at(1, 1), p01 = at(0, 1);
+          if (side == 1) {  // counter-clockwise seen from +e_a
+            box.triangles.push_back({p00, p10, p11});
+            box.triangles.push_back({p00, p11, p01});
+          } else {
+            box.triangles.push_back({p00, p11, p10});
+            box.triangles.push_back({p00, p01, p11});
+          }
+        }
+      }
+    }
+  }
   return box;
 }
 

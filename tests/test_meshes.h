@@ -15,6 +15,10 @@ namespace shellmorph {
 //! The unit cube [0, 1]³: 8 vertices, 12 triangles.
 TriangleMesh unit_box();
 
+//! The unit cube [0, 1]³ with each face an n x n grid of squares, each split
+//! into two triangles: 6n² + 2 vertices.
+TriangleMesh grid_box(int n);
+
 //! The tetrahedron (0,0,0), (1,0,0), (0,1,0), (0,0,1): 4 vertices, 4 triangles.
 TriangleMesh tetrahedron();
 
