@@ -126,5 +126,80 @@ TEST(CostFunctions, VolumeOfTheUnitBoxIsOne) {
   EXPECT_NEAR(residual, 1.0, 1e-14);
 }
 
+//! Checks Jacobians at parameter blocks of any sizes.
+::testing::AssertionResult jacobians_match(const ceres::CostFunction& cost,
+                                           const std::vector<std::vector<double>>& blocks,
+                                           double tolerance) {
+  std::vector<const double*> parameters;
+  for (const auto& block : blocks) parameters.push_back(block.data());
+  ceres::NumericDiffOptions numeric;
+  numeric.relative_step_size = 1e-7;
+  numeric.ridders_relative_initial_step_size = 1e-3;
+  ceres::GradientChecker checker(&cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr),
+                                 numeric);
+  ceres::GradientChecker::ProbeResults results;
+  if (checker.Probe(parameters.data(), tolerance, &results)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << results.error_log;
+}
+
+std::vector<std::vector<double>> blocks_of(const std::vector<Vec3>& points,
+                                           const std::vector<double>& alpha) {
+  std::vector<std::vector<double>> blocks;
+  for (const Vec3& p : points) blocks.push_back({p.x(), p.y(), p.z()});
+  blocks.push_back(alpha);
+  return blocks;
+}
+
+TEST(CostFunctions, ExampleWeightJacobiansMatchNumeric) {
+  // Each kind of block with its target blended from two examples, at random
+  // positions and weights: the Jacobians with respect to alpha as well.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> weight(-0.5, 1.5), coordinate(-1, 1);
+  const ExampleWeightsCost edge(
+      [](const double* t) { return EdgeLengthCost::Create(1.7, t); }, 1.7, 0.8, {0.3, -0.2});
+  const ExampleWeightsCost wedge(
+      [](const double* t) { return DihedralAngleCost::Create(0.4, t); }, 0.4, 0.5, {0.9, -1.1});
+  const TriangleMesh box = unit_box();
+  const std::vector<int> vertices = component_vertices(box.triangles);
+  const ExampleWeightsCost volume(
+      [&](const double* t) { return VolumeCost::Create(box.triangles, vertices, 2.0, t); }, 2.0,
+      1.0, {0.4, 0.1});
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<double> alpha = {weight(rng), weight(rng)};
+    const Vec3 a(coordinate(rng), coordinate(rng), coordinate(rng));
+    const Vec3 b(coordinate(rng), coordinate(rng), coordinate(rng));
+    EXPECT_TRUE(jacobians_match(edge, blocks_of({a, b}, alpha), 1e-6)) << "edge " << trial;
+    EXPECT_TRUE(jacobians_match(wedge, blocks_of(random_wedge(rng, weight(rng)), alpha), 1e-6))
+        << "wedge " << trial;
+    std::vector<Vec3> points = box.positions;
+    for (Vec3& p : points) p += 0.1 * Vec3(coordinate(rng), coordinate(rng), coordinate(rng));
+    EXPECT_TRUE(jacobians_match(volume, blocks_of(points, alpha), 1e-6)) << "volume " << trial;
+  }
+}
+
+TEST(CostFunctions, ExampleWeightBlocksAreTheEnergyAtTheBlendedTargets) {
+  TriangleMesh box = unit_box(), pulled = unit_box(), sheared = unit_box();
+  for (Vec3& p : pulled.positions) p.x() *= 1.5;
+  for (Vec3& p : sheared.positions) p.x() += 0.3 * p.z();
+  const ShellModel model(box, {&pulled, &sheared}, Stiffness{});
+  std::vector<Vec3> x = box.positions;
+  for (size_t v = 0; v < x.size(); ++v) x[v] += 0.05 * Vec3(std::sin(v), std::cos(3.0 * v), 0.2);
+  const std::vector<double> alpha = {0.4, 0.7};
+  double energy = 0;
+  make_example_weight_blocks(model, [&](ceres::CostFunction* cost,
+                                        const std::vector<int>& vertices, BlockKind) {
+    std::unique_ptr<ceres::CostFunction> owned(cost);
+    std::vector<const double*> parameters;
+    for (int v : vertices) parameters.push_back(x[v].data());
+    parameters.push_back(alpha.data());
+    double r = 0;
+    ASSERT_TRUE(cost->Evaluate(parameters.data(), &r, nullptr));
+    energy += 0.5 * r * r;
+  });
+  const double expected = shell_energy(model, model.targets(alpha), x).total();
+  EXPECT_NEAR(energy, expected, 1e-12 * expected);
+  EXPECT_GT(expected, 0);
+}
+
 }  // namespace
 }  // namespace shellmorph

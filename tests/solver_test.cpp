@@ -89,5 +89,40 @@ TEST(Solver, StopsAtOnceWhenEveryVertexIsFixed) {
   EXPECT_EQ(x, box.positions);
 }
 
+TEST(Solver, ExampleWeightsMatchStockCeres) {
+  // A partial drag of a 3 x 3 box toward its pulled example, weights free:
+  // the same alpha and energy as ceres::Solve on the ExampleWeightsCost blocks.
+  const TriangleMesh box = grid_box(3);
+  TriangleMesh pulled = box;
+  for (Vec3& p : pulled.positions) p.x() *= 1.5;
+  const ShellModel model(box, {&pulled}, Stiffness{});
+  std::vector<bool> fixed(box.vertex_count(), false);
+  std::vector<Vec3> start = box.positions;
+  for (int v = 0; v < box.vertex_count(); ++v) {
+    const Vec3& p = box.positions[v];
+    if (p.x() == 0) fixed[v] = true;
+    if (p.x() == 1 && p.y() < 0.5) {
+      fixed[v] = true;
+      start[v].x() = 1.2;
+    }
+  }
+  std::vector<Vec3> ours = start, reference = start;
+  std::vector<double> our_alpha = {0}, reference_alpha = {0};
+  SolverOptions options;
+  options.max_iterations = 200;
+  FrameSolver solver(model, fixed, length_scale(box), options);
+  const FrameResult a = solver.solve_weights(our_alpha, ours);
+  options.backend = SolverBackend::ceres_cgnr;
+  FrameSolver ceres(model, fixed, length_scale(box), options);
+  const FrameResult b = ceres.solve_weights(reference_alpha, reference);
+  EXPECT_TRUE(a.converged) << a.reason;
+  EXPECT_NEAR(a.final_energy, b.final_energy, 0.01 * b.final_energy + 1e-9);
+  EXPECT_NEAR(our_alpha[0], reference_alpha[0], 1e-3);
+  EXPECT_GT(our_alpha[0], 0.1);
+  std::printf("alpha %.6f (Ceres %.6f), E %.6g (Ceres %.6g), %d iterations (Ceres %d)\n",
+              our_alpha[0], reference_alpha[0], a.final_energy, b.final_energy, a.iterations,
+              b.iterations);
+}
+
 }  // namespace
 }  // namespace shellmorph
