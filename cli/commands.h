@@ -5,6 +5,7 @@
 
 #include "options.h"
 #include "shell.h"
+#include "solver.h"
 
 #include <string>
 #include <vector>
@@ -17,11 +18,21 @@ int run_check(const std::vector<std::string>& args);
 int run_compare(const std::vector<std::string>& args);
 int run_batch(const std::vector<std::string>& args);
 int run_preview(const std::vector<std::string>& args);
+int run_deform(const std::vector<std::string>& args);
 
 //! Reads --stretch, --bend, --volume if the current argument is one of them.
 //! `volume_given` records whether the user chose nu.
 bool read_stiffness(OptionReader& reader, Stiffness& stiffness, bool& volume_given);
 
 extern const char* const kStiffnessHelp;
+
+//! --solver's value. \throw UsageError for an unknown solver
+SolverBackend parse_backend(const std::string& text);
+
+//! Refuses, before any work, an output that would overwrite one of `inputs`
+//! or whose directory does not exist; "-" (standard output) only if it is
+//! not a terminal.
+//! \throw UsageError, OutputError
+void check_output_path(const std::string& output, const std::vector<std::string>& inputs);
 
 }  // namespace shellmorph::cli

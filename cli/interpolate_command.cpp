@@ -142,14 +142,6 @@ std::vector<double> parse_times(const std::string& text) {
   return times;
 }
 
-SolverBackend parse_backend(const std::string& text) {
-  if (text == "shellmorph") return SolverBackend::shellmorph;
-  if (text == "ceres-cgnr") return SolverBackend::ceres_cgnr;
-  if (text == "ceres-cholesky") return SolverBackend::ceres_sparse_normal_cholesky;
-  throw UsageError("--solver: unknown solver '" + text +
-                   "' (expected shellmorph, ceres-cgnr or ceres-cholesky)");
-}
-
 //! Standard input and output can each carry one thing.
 void check_streams(const InterpolateSettings& s) {
   if (s.source == "-" && s.target == "-")
@@ -249,26 +241,9 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
 //! Refuses, before any work, outputs that would overwrite an input or that
 //! cannot be created.
 void check_output(const InterpolateSettings& s) {
-  namespace fs = std::filesystem;
-  if (s.output == "-") {
-    if (isatty(STDOUT_FILENO))
-      throw UsageError(
-          "-o -: standard output is a terminal (expected a pipe or a file for the GLB)");
-    return;
-  }
-  std::error_code ec;
   std::vector<std::string> inputs = {s.source, s.target};
   inputs.insert(inputs.end(), s.later_keyframes.begin(), s.later_keyframes.end());
-  for (const std::string& input : inputs)
-    if (fs::equivalent(s.output, input, ec))
-      throw UsageError(s.output + ": output is the input file " + input +
-                       " (expected a new file name)");
-  const fs::path dir = fs::path(s.output).parent_path();
-  if (!dir.empty() && !fs::is_directory(dir, ec))
-    throw OutputError(s.output + ": cannot write (" +
-                      (fs::exists(dir, ec) ? dir.string() + " is not a directory"
-                                           : "directory " + dir.string() + " does not exist") +
-                      ")");
+  check_output_path(s.output, inputs);
 }
 
 //! One note naming the frames whose step from the previous frame had to be

@@ -14,6 +14,7 @@ namespace {
 
 const char* const kUsage =
     "usage: shellmorph interpolate SOURCE TARGET -o OUT.{gltf,glb} [options]\n"
+    "       shellmorph deform REST --example EX --handles FILE -o OUT [options]\n"
     "       shellmorph energy SOURCE TARGET MESH [--t T] [options]\n"
     "       shellmorph check FILE... [--json]\n"
     "       shellmorph compare A B [--tolerance REL] [--absolute FLOOR]\n"
@@ -27,6 +28,7 @@ const char* const kUsage =
     "\n"
     "commands:\n"
     "  interpolate    solve the in-between frames and write the animation\n"
+    "  deform         drag handle vertices; the shape follows example poses\n"
     "  energy         print the shell energy of a mesh against the targets at t\n"
     "  check          report what is wrong or unusual about mesh files\n"
     "  compare        compare two glTF outputs within a tolerance (golden files)\n"
@@ -50,13 +52,14 @@ int dispatch(const std::vector<std::string>& args) {
     return 0;
   }
   if (command == "interpolate") return cli::run_interpolate(rest);
+  if (command == "deform") return cli::run_deform(rest);
   if (command == "energy") return cli::run_energy(rest);
   if (command == "check") return cli::run_check(rest);
   if (command == "compare") return cli::run_compare(rest);
   if (command == "batch") return cli::run_batch(rest);
   if (command == "preview") return cli::run_preview(rest);
   throw UsageError("unknown command '" + command +
-                   "' (expected interpolate, energy, check, compare, batch or preview; see "
+                   "' (expected interpolate, deform, energy, check, compare, batch or preview; see "
                    "'shellmorph --help')");
 }
 

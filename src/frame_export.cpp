@@ -10,6 +10,7 @@
 
 #include "atomic_file.h"
 #include "errors.h"
+#include "gltf_writer.h"
 #include "output_layout.h"
 #include "source_asset.h"
 
@@ -41,9 +42,9 @@ std::string frame_header(int frame, int frame_count, const std::string& source) 
 }
 
 std::string obj_text(const MeshFile& source, const OutputLayout& layout,
-                     const ShadingModel& shading, const std::vector<Vec3>& welded, int frame,
-                     int frame_count) {
-  std::string text = "# " + frame_header(frame, frame_count, source.path) + "\n";
+                     const ShadingModel& shading, const std::vector<Vec3>& welded,
+                     const std::string& header) {
+  std::string text = "# " + header + "\n";
   for (const int w : source.welded_index) put_vector(text, "v", welded[w].data(), 3);
   const VertexAttribute* uv = nullptr;
   if (source.asset) {
@@ -71,14 +72,26 @@ std::string obj_text(const MeshFile& source, const OutputLayout& layout,
   return text;
 }
 
-std::string ply_text(const MeshFile& source, const std::vector<Vec3>& welded, int frame,
-                     int frame_count) {
-  std::string text = "ply\nformat ascii 1.0\ncomment " +
-                     frame_header(frame, frame_count, source.path) + "\nelement vertex " +
+std::string ply_text(const MeshFile& source, const std::vector<Vec3>& welded,
+                     const std::string& header) {
+  std::string text = "ply\nformat ascii 1.0\ncomment " + header + "\nelement vertex " +
                      std::to_string(source.file_positions.size()) +
                      "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
                      std::to_string(source.file_triangles.size()) +
                      "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const int w : source.welded_index) put_vector(text, "", welded[w].data(), 3);
+  for (const Triangle& t : source.file_triangles) {
+    text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) +
+            '\n';
+  }
+  return text;
+}
+
+//! OFF: the file's vertices and triangles, a comment line after the header.
+std::string off_text(const MeshFile& source, const std::vector<Vec3>& welded,
+                     const std::string& header) {
+  std::string text = "OFF\n# " + header + "\n" + std::to_string(source.file_positions.size()) +
+                     ' ' + std::to_string(source.file_triangles.size()) + " 0\n";
   for (const int w : source.welded_index) put_vector(text, "", welded[w].data(), 3);
   for (const Triangle& t : source.file_triangles) {
     text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) +
@@ -139,13 +152,46 @@ std::vector<std::string> write_frame_meshes(const std::string& dir, const MeshFi
   std::vector<std::string> paths;
   for (int k = 0; k < frame_count; ++k) {
     const std::string path = frame_path(dir, k, format);
+    const std::string header = frame_header(k, frame_count, source.path);
     const std::string text = format == FrameFormat::kObj
-                                 ? obj_text(source, layout, shading, frames[k], k, frame_count)
-                                 : ply_text(source, frames[k], k, frame_count);
+                                 ? obj_text(source, layout, shading, frames[k], header)
+                                 : ply_text(source, frames[k], header);
     write_file_atomically(path, [&](std::ostream& stream) { stream << text; });
     paths.push_back(path);
   }
   return paths;
+}
+
+std::string mesh_format_of(const std::string& path) {
+  const std::string extension = std::filesystem::path(path).extension().string();
+  std::string lower = extension;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* known : {".obj", ".ply", ".off", ".gltf", ".glb"})
+    if (lower == known) return lower.substr(1);
+  throw UsageError(path + ": unknown output format '" + extension +
+                   "' (expected .obj, .ply, .off, .gltf or .glb)");
+}
+
+void write_mesh_file(const std::string& path, const MeshFile& source,
+                     const std::vector<Vec3>& positions, const std::string& comment) {
+  const std::string format = mesh_format_of(path);
+  if (format == "gltf" || format == "glb") {
+    write_gltf_mesh(path, source, positions);
+    return;
+  }
+  check_frames(path, source, {positions});
+  const std::string header = "shellmorph " SHELLMORPH_VERSION " " + comment;
+  std::string text;
+  if (format == "obj") {
+    const OutputLayout layout = output_layout(source);
+    text = obj_text(source, layout, ShadingModel(source, layout), positions, header);
+  } else if (format == "ply") {
+    text = ply_text(source, positions, header);
+  } else {
+    text = off_text(source, positions, header);
+  }
+  write_file_atomically(path, [&](std::ostream& stream) { stream << text; });
 }
 
 }  // namespace shellmorph

@@ -39,4 +39,17 @@ std::vector<std::string> write_frame_meshes(const std::string& dir, const MeshFi
                                             const std::vector<std::vector<Vec3>>& frames,
                                             FrameFormat format);
 
+//! "obj", "ply", "off", "gltf" or "glb" from the extension of `path`
+//! (case-insensitive). \throw UsageError "PATH: unknown output format ..."
+std::string mesh_format_of(const std::string& path);
+
+//! Writes one mesh, `positions` (welded vertices of `source.mesh`), in the
+//! format of `path`'s extension, atomically: OBJ and PLY as
+//! write_frame_meshes writes a frame, OFF (ASCII, the file's vertices and
+//! triangles), or glTF/GLB as write_gltf_mesh. `comment` goes into the
+//! header (after "shellmorph VERSION ") of the text formats.
+//! \throw UsageError for another extension; OutputError as write_frame_meshes
+void write_mesh_file(const std::string& path, const MeshFile& source,
+                     const std::vector<Vec3>& positions, const std::string& comment);
+
 }  // namespace shellmorph

@@ -152,9 +152,9 @@ void check_source(const std::string& path, const MeshFile& source) {
 }
 
 void check_frames(const std::string& path, const MeshFile& source,
-                  const std::vector<std::vector<Vec3>>& frames) {
+                  const std::vector<std::vector<Vec3>>& frames, int fewest) {
   const int frame_count = static_cast<int>(frames.size());
-  if (frame_count < 2) {
+  if (frame_count < fewest) {
     throw OutputError(path + ": " + std::to_string(frame_count) +
                       " frame(s) to write (expected at least 2: the source and the target)");
   }
@@ -543,20 +543,23 @@ tinygltf::Model build_model(const std::string& path, const MeshFile& source,
 
   const OutputMesh mesh(source, frames.front(), options.first_frame == 0);
   tinygltf::Primitive primitive = base_primitive(model, path, source, mesh);
-  add_morph_targets(model, primitive, path, mesh, frames);
-
   const int target_count = static_cast<int>(frames.size()) - 1;
+  if (target_count > 0) add_morph_targets(model, primitive, path, mesh, frames);
+
   const std::string name = stem_of(source.path);
   tinygltf::Mesh gltf_mesh;
   gltf_mesh.name =
       source.asset && !source.asset->mesh_name.empty() ? source.asset->mesh_name : name;
   gltf_mesh.primitives.push_back(primitive);
-  gltf_mesh.weights.assign(target_count, 0.0);
-  gltf_mesh.extras = target_names(options.first_frame, target_count);
+  if (target_count > 0) {
+    gltf_mesh.weights.assign(target_count, 0.0);
+    gltf_mesh.extras = target_names(options.first_frame, target_count);
+  }
   model.meshes.push_back(gltf_mesh);
 
   const int node = add_nodes(model, source, name);
-  add_animation(model, path, static_cast<int>(frames.size()), target_count, options.fps, node);
+  if (target_count > 0)
+    add_animation(model, path, static_cast<int>(frames.size()), target_count, options.fps, node);
   if (source.asset) add_materials(model, *source.asset);
   return model;
 }
@@ -619,6 +622,15 @@ std::string glb_bytes(std::string json, const std::vector<unsigned char>& bin) {
   return bytes;
 }
 
+//! The model as the bytes of a .gltf or .glb file, written atomically.
+void write_model(const std::string& path, GltfFormat format, tinygltf::Model& model) {
+  const std::string json = gltf_json(model);
+  const std::string contents = format == GltfFormat::kBinary
+                                   ? glb_bytes(without_buffer_uri(json), model.buffers.front().data)
+                                   : json;
+  write_file_atomically(path, [&](std::ostream& stream) { stream << contents; });
+}
+
 }  // namespace
 
 void write_gltf_animation(const std::string& path, const MeshFile& source,
@@ -627,13 +639,21 @@ void write_gltf_animation(const std::string& path, const MeshFile& source,
   const GltfFormat format = format_of(path);
   check_options(path, options);
   check_source(path, source);
-  check_frames(path, source, frames);
+  check_frames(path, source, frames, 2);
   tinygltf::Model model = build_model(path, source, frames, options);
-  const std::string json = gltf_json(model);
-  const std::string contents = format == GltfFormat::kBinary
-                                   ? glb_bytes(without_buffer_uri(json), model.buffers.front().data)
-                                   : json;
-  write_file_atomically(path, [&](std::ostream& stream) { stream << contents; });
+  write_model(path, format, model);
+}
+
+void write_gltf_mesh(const std::string& path, const MeshFile& source,
+                     const std::vector<Vec3>& positions, const std::string& generator) {
+  const GltfFormat format = format_of(path);
+  check_source(path, source);
+  check_frames(path, source, {positions}, 1);
+  GltfAnimationOptions options;
+  options.generator = generator;
+  options.first_frame = 1;  // the base is `positions`, not the source
+  tinygltf::Model model = build_model(path, source, {positions}, options);
+  write_model(path, format, model);
 }
 
 std::vector<std::string> part_paths(const std::string& path, int parts) {

@@ -70,6 +70,15 @@ void write_gltf_animation(const std::string& path, const MeshFile& source,
                           const std::vector<std::vector<Vec3>>& frames,
                           const GltfAnimationOptions& options);
 
+//! Writes one still mesh: the source's layout, attributes, material and node
+//! path as write_gltf_animation writes its base, with `positions` (welded
+//! vertices of `source.mesh`) as POSITION and normals made for them; no
+//! morph targets, no animation. Same format rules and atomic write.
+//! \throw OutputError as write_gltf_animation
+void write_gltf_mesh(const std::string& path, const MeshFile& source,
+                     const std::vector<Vec3>& positions,
+                     const std::string& generator = "shellmorph " SHELLMORPH_VERSION);
+
 //! The file names of an animation split into parts: "DIR/NAME.EXT" becomes
 //! "DIR/NAME_part001.EXT", "DIR/NAME_part002.EXT", ...
 std::vector<std::string> part_paths(const std::string& path, int parts);

@@ -1,5 +1,6 @@
 #include "keyframes.h"
 
+#include "errors.h"
 #include "mesh_check.h"
 #include "mesh_io.h"
 #include "pins.h"
@@ -131,6 +132,28 @@ std::vector<int> load_pins(const std::vector<std::string>& paths, const MeshFile
   std::sort(pins.begin(), pins.end());
   pins.erase(std::unique(pins.begin(), pins.end()), pins.end());
   return pins;
+}
+
+std::vector<Handle> load_handles(const std::string& path, const MeshFile& mesh) {
+  std::vector<Handle> welded;
+  std::vector<int> file_vertex;  // of each welded handle, for messages
+  for (const Handle& h : read_handle_list(path, static_cast<int>(mesh.file_positions.size()))) {
+    const int w = mesh.welded_index[h.vertex];
+    const auto same = std::find_if(welded.begin(), welded.end(),
+                                   [&](const Handle& other) { return other.vertex == w; });
+    if (same == welded.end()) {
+      welded.push_back({w, h.position});
+      file_vertex.push_back(h.vertex);
+    } else if (same->position != h.position) {
+      throw InputError(path + ": vertices " + std::to_string(file_vertex[same - welded.begin()]) +
+                       " and " + std::to_string(h.vertex) + " of " + mesh.path +
+                       " are one point of the surface but are given different positions "
+                       "(expected the same position, or one of them)");
+    }
+  }
+  std::sort(welded.begin(), welded.end(),
+            [](const Handle& a, const Handle& b) { return a.vertex < b.vertex; });
+  return welded;
 }
 
 }  // namespace shellmorph

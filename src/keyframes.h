@@ -2,6 +2,7 @@
 // against each other; pin lists mapped onto the welded mesh.
 #pragma once
 
+#include "handles.h"
 #include "mesh.h"
 
 #include <string>
@@ -33,5 +34,12 @@ std::vector<std::string> keyframe_notes(const MeshFile& source, const MeshFile& 
 //! sorted, unique welded vertex numbers they name.
 //! \throw InputError naming the pin file and line
 std::vector<int> load_pins(const std::vector<std::string>& paths, const MeshFile& mesh);
+
+//! Reads a handle file (file vertex numbers of `mesh`'s file) and returns its
+//! handles on the welded mesh, sorted by vertex; file vertices welded into
+//! one must be given the same position.
+//! \throw InputError naming the handle file and line, or the two file
+//!        vertices that disagree
+std::vector<Handle> load_handles(const std::string& path, const MeshFile& mesh);
 
 }  // namespace shellmorph
