@@ -43,7 +43,7 @@ const char* const kHelp =
     "                     animation, as a user dragging would see it (default 1)\n"
     "  --fps F            with --steps: frames per second (default 24)\n"
     "%s"
-    "  --max-iterations K solver iterations per solve (default 30); a step that\n"
+    "  --max-iterations K solver iterations per solve (default 200); a step that\n"
     "                     needs more is solved in substeps\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve\n"
     "                     with stock Ceres instead, for comparison (slower)\n"

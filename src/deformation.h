@@ -18,7 +18,16 @@ namespace shellmorph {
 
 struct DeformOptions {
   Stiffness stiffness;   //!< lambda, mu, nu
-  SolverOptions solver;  //!< iteration limit and tolerances per solve
+  //! Iteration limit and tolerances per solve. A deformation starts far
+  //! from its solution (the handles jump), so it gets more iterations than
+  //! an interpolation frame: measured on the sample tube dragged to its 45
+  //! degree pose, one solve needs 93; with 30 the step was split into 64
+  //! substeps (1863 iterations, 24x the time).
+  SolverOptions solver = [] {
+    SolverOptions o;
+    o.max_iterations = 200;
+    return o;
+  }();
   //! Fixed example weights, one per example; empty: solved.
   std::vector<double> alpha;
   //! The handles move from their rest positions to their targets in this

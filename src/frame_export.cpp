@@ -87,10 +87,10 @@ std::string ply_text(const MeshFile& source, const std::vector<Vec3>& welded,
   return text;
 }
 
-//! OFF: the file's vertices and triangles, a comment line after the header.
-std::string off_text(const MeshFile& source, const std::vector<Vec3>& welded,
-                     const std::string& header) {
-  std::string text = "OFF\n# " + header + "\n" + std::to_string(source.file_positions.size()) +
+//! OFF: the file's vertices and triangles. No comment: many readers (ours
+//! too) take none inside the data.
+std::string off_text(const MeshFile& source, const std::vector<Vec3>& welded) {
+  std::string text = "OFF\n" + std::to_string(source.file_positions.size()) +
                      ' ' + std::to_string(source.file_triangles.size()) + " 0\n";
   for (const int w : source.welded_index) put_vector(text, "", welded[w].data(), 3);
   for (const Triangle& t : source.file_triangles) {
@@ -189,7 +189,7 @@ void write_mesh_file(const std::string& path, const MeshFile& source,
   } else if (format == "ply") {
     text = ply_text(source, positions, header);
   } else {
-    text = off_text(source, positions, header);
+    text = off_text(source, positions);
   }
   write_file_atomically(path, [&](std::ostream& stream) { stream << text; });
 }

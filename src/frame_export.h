@@ -47,7 +47,7 @@ std::string mesh_format_of(const std::string& path);
 //! format of `path`'s extension, atomically: OBJ and PLY as
 //! write_frame_meshes writes a frame, OFF (ASCII, the file's vertices and
 //! triangles), or glTF/GLB as write_gltf_mesh. `comment` goes into the
-//! header (after "shellmorph VERSION ") of the text formats.
+//! header (after "shellmorph VERSION ") of OBJ and PLY.
 //! \throw UsageError for another extension; OutputError as write_frame_meshes
 void write_mesh_file(const std::string& path, const MeshFile& source,
                      const std::vector<Vec3>& positions, const std::string& comment);
