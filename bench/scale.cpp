@@ -7,6 +7,11 @@
 //   bench_scale --header
 //   bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]
 //               [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]
+//               [--solve-frames K]
+//
+// --solve-frames K solves only the first K in-between frames of the N-frame
+// animation (same spacing in t, so each solve is as hard as in the full run)
+// and averages over those; for slow baselines on large meshes.
 //
 // For the Ceres solvers "factorizations" are Ceres's linear solves and their
 // seconds its linear solver time (for CGNR: conjugate gradients, no
@@ -34,12 +39,17 @@ struct Arguments {
   std::string name, source, target, pins, solver = "shellmorph";
   int frames = 24;
   int threads = 0;
+  int solve_frames = 0;  //!< 0: all in-between frames
 };
+
+//! Thrown from the frame callback to stop after --solve-frames frames.
+struct StopEarly {};
 
 const char kUsage[] =
     "usage: bench_scale --header\n"
     "       bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]\n"
-    "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n";
+    "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n"
+    "                   [--solve-frames K]\n";
 
 bool parse(int argc, char** argv, Arguments& a) {
   std::vector<std::string> positionals;
@@ -54,6 +64,8 @@ bool parse(int argc, char** argv, Arguments& a) {
       a.solver = argv[++i];
     else if (arg == "--threads" && has_value)
       a.threads = std::stoi(argv[++i]);
+    else if (arg == "--solve-frames" && has_value)
+      a.solve_frames = std::stoi(argv[++i]);
     else if (arg.rfind("--", 0) == 0)
       return false;
     else
@@ -63,6 +75,7 @@ bool parse(int argc, char** argv, Arguments& a) {
   a.name = positionals[0];
   a.source = positionals[1];
   a.target = positionals[2];
+  if (a.solve_frames < 0) return false;
   return a.solver == "shellmorph" || a.solver == "ceres-cgnr" || a.solver == "ceres-cholesky";
 }
 
@@ -78,9 +91,10 @@ void print_header() {
       "s/fact: factorization seconds / factorizations;\n"
       "# ratio = s/frame / s/fact; fact_s, cg_s, eval_s: seconds per frame in factorizations, "
       "solves + CG, evaluation; setup: outside the frames;\n"
+      "# frm: frames, K/N when only the first K in-between frames of N were solved;\n"
       "# edge_%%, vol_%%: worst frame's relative RMS edge-length and volume error; lin_*: linear "
       "blend's; nc: frames not converged\n");
-  std::printf("%-14s %7s %3s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s\n",
+  std::printf("%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s\n",
               "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio",
               "fact_s", "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge",
               "lin_vol", "nc");
@@ -132,14 +146,27 @@ int run(const Arguments& a) {
   options.solver.backend = backend(a.solver);
   options.solver.threads = a.threads;
   int not_converged = 0;
+  // Collected here rather than taken from interpolate()'s result, so that
+  // --solve-frames can stop the animation early by throwing from the callback.
+  Interpolation result;
+  result.frames.push_back(source.mesh.positions);
   const auto start = std::chrono::steady_clock::now();
-  const Interpolation result = interpolate(
-      source.mesh, target.mesh, pins, options, [&](const FrameReport& r, const std::vector<Vec3>&) {
-        if (r.solve.converged) return;
-        ++not_converged;
-        std::fprintf(stderr, "%s: frame %d (t = %.4g) did not converge: %s\n", a.name.c_str(),
-                     r.frame, r.t, r.solve.reason.c_str());
-      });
+  try {
+    interpolate(source.mesh, target.mesh, pins, options,
+                [&](const FrameReport& r, const std::vector<Vec3>& x) {
+                  result.reports.push_back(r);
+                  result.frames.push_back(x);
+                  if (!r.solve.converged) {
+                    ++not_converged;
+                    std::fprintf(stderr, "%s: frame %d (t = %.4g) did not converge: %s\n",
+                                 a.name.c_str(), r.frame, r.t, r.solve.reason.c_str());
+                  }
+                  if (a.solve_frames > 0 &&
+                      static_cast<int>(result.reports.size()) >= a.solve_frames)
+                    throw StopEarly{};
+                });
+  } catch (const StopEarly&) {
+  }
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double rss = peak_rss_mib();
@@ -158,10 +185,15 @@ int run(const Arguments& a) {
   const double per_frame = seconds / n;
   const ShellModel model(source.mesh, {&target.mesh}, options.stiffness);
   const Errors e = worst_errors(model, source.mesh, target.mesh, result);
+  // "K/N": K in-between frames of an N-frame animation solved (--solve-frames).
+  const std::string frames =
+      a.solve_frames > 0 && a.solve_frames < a.frames - 2
+          ? std::to_string(a.solve_frames) + "/" + std::to_string(a.frames)
+          : std::to_string(a.frames);
   std::printf(
-      "%-14s %7d %3d %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
+      "%-14s %7d %5s %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
       "%8.4f %8.3f %8.3f %3d\n",
-      a.name.c_str(), source.mesh.vertex_count(), a.frames, a.solver.c_str(), iterations / n,
+      a.name.c_str(), source.mesh.vertex_count(), frames.c_str(), a.solver.c_str(), iterations / n,
       factorizations / n, per_frame, per_factorization,
       per_factorization > 0 ? per_frame / per_factorization : 0.0, fact_s / n, cg_s / n, eval_s / n,
       total - seconds, rss, 100 * e.edge, 100 * e.volume, 100 * e.blend_edge, 100 * e.blend_volume,

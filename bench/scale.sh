@@ -12,6 +12,9 @@
 # Each run is stopped after LIMIT seconds (default 900) and then noted with
 # the lower bound on its seconds per frame, not tabulated.
 # OPENBLAS_NUM_THREADS defaults to 1.
+# CERES_SOLVE_FRAMES=K makes the Ceres baselines of the large rows solve only
+# the first K in-between frames of the same 24-frame animation (their frm
+# column then reads K/24); stock CGNR at 100k vertices takes minutes a frame.
 #
 # Needs bench_scale and shellmorph built (BUILD=dir, default build/, as by
 # ./scripts/build.sh) and python3. The CGAL rows use the data archive of
@@ -30,6 +33,8 @@ for exe in "$bench" "$tool"; do
 done
 data="$here/../../shared/data"
 limit=${LIMIT:-900}
+ceres_solve_frames=${CERES_SOLVE_FRAMES:-}
+baseline_solve=""  # --solve-frames for the Ceres runs of the current rows, or ""
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -39,15 +44,20 @@ note() { echo "# $*"; }
 
 # run NAME SOLVER SOURCE TARGET PINS FRAMES: one table row (PINS may be "")
 run() {
-  local name=$1 solver=$2 source=$3 target=$4 pins=$5 frames=$6 line rc=0
+  local name=$1 solver=$2 source=$3 target=$4 pins=$5 frames=$6 line rc=0 solved
   local args=("$name" "$source" "$target" --frames "$frames" --solver "$solver")
   [ -n "$pins" ] && args+=(--pins "$pins")
+  solved=$((frames - 2))
+  if [ "$solver" != shellmorph ] && [ -n "$baseline_solve" ]; then
+    args+=(--solve-frames "$baseline_solve")
+    solved=$baseline_solve
+  fi
   line=$(timeout "$limit" "$bench" "${args[@]}" 2>>"$work/stderr") || rc=$?
   if [ "$rc" = 0 ]; then
     echo "$line"
     seconds["$name $solver"]=$(awk '{print $7}' <<<"$line")
   elif [ "$rc" = 124 ]; then
-    seconds["$name $solver"]=">$(awk -v l="$limit" -v n="$frames" 'BEGIN { printf "%.1f", l / (n - 2) }')"
+    seconds["$name $solver"]=">$(awk -v l="$limit" -v n="$solved" 'BEGIN { printf "%.1f", l / n }')"
     note "$name $solver: stopped after $limit s, so s/frame > ${seconds["$name $solver"]#>} (LIMIT=seconds to wait longer)"
   else
     note "$name $solver: failed ($(tail -1 "$work/stderr"))"
@@ -127,16 +137,25 @@ if [ "$rows" != large ]; then
     note "real pairs skipped: $data is not there"
   fi
 fi
+large_rows() {  # from here on, the Ceres baselines solve CERES_SOLVE_FRAMES frames
+  baseline_solve=$ceres_solve_frames
+  if [ -n "$baseline_solve" ]; then
+    note "large rows: the Ceres baselines solve the first $baseline_solve in-between frames of 24 (CERES_SOLVE_FRAMES)"
+  fi
+}
 if cgal_archive; then
   if [ "$rows" != large ]; then
     cgal elephant --bend 60 24
     cgal camel --twist 90 24
   fi
-  if [ "$rows" != small ]; then cgal armadillo --twist 90 24; fi
+  if [ "$rows" != small ]; then
+    large_rows
+    cgal armadillo --twist 90 24
+  fi
 fi
 if [ "$rows" != small ]; then
-  note "tube100k: 12 frames (10 solved) to keep the run short"
-  tube tube100k 500 200 12
+  large_rows
+  tube tube100k 500 200 24
 fi
 note "load at the end: $(uptime | sed 's/.*load average: //')"
 
