@@ -274,19 +274,27 @@ void check_output(const InterpolateSettings& s) {
 //! One note naming the frames whose step from the previous frame had to be
 //! split to converge: what was done, and how to avoid it.
 void report_substeps(const std::vector<FrameReport>& reports) {
-  std::vector<int> split;
-  int most = 0;
+  std::vector<int> split, restarted;
+  int most = 0, restarts = 0;
   for (const FrameReport& r : reports) {
     if (r.solves <= 1) continue;
     split.push_back(r.frame);
     most = std::max(most, r.solves);
+    if (r.damped_restarts > 0) restarted.push_back(r.frame);
+    restarts += r.damped_restarts;
   }
   if (split.empty()) return;
+  const std::string restarted_in =
+      restarts == 0 ? ""
+                    : "; " + std::to_string(restarts) + " damped " +
+                          (restarts == 1 ? "restart" : "restarts") + " in " +
+                          (restarted.size() == 1 ? "frame " : "frames ") +
+                          format_frame_list(restarted);
   std::fprintf(stderr,
-               "note: %s %s %s solved in substeps from the previous frame (up to %d solves): the "
-               "step was too large to solve at once; more --frames avoid this\n",
+               "note: %s %s %s solved in substeps from the previous frame (up to %d solves%s): "
+               "the step was too large to solve at once; more --frames avoid this\n",
                split.size() == 1 ? "frame" : "frames", format_frame_list(split).c_str(),
-               split.size() == 1 ? "was" : "were", most);
+               split.size() == 1 ? "was" : "were", most, restarted_in.c_str());
 }
 
 //! Loads a keyframe; "-" is standard input, spooled to a temporary file.

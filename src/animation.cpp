@@ -33,6 +33,17 @@ double length_scale(const TriangleMesh& mesh) {
 
 namespace {
 
+//! LM damping, relative to the diagonal of J^T J, at the start of a damped
+//! restart (the normal start is SolverOptions::initial_damping, 1e-8): it
+//! spares the ~5 rejected, ever more damped steps an overshooting start costs.
+//! Measured where restarts were needed (iteration-limited substeps): the same
+//! iterations as undamped on the pulled box, 1.9x on the bent tube (2.2x with
+//! 1e-2).
+constexpr double kRestartDamping = 1e-3;
+//! Iterations a damped restart may take, at least: at the deepest split a
+//! small --max-iterations can no longer be answered by splitting further.
+constexpr int kRestartIterations = 30;
+
 std::vector<Vec3> blend(const std::vector<Vec3>& a, const std::vector<Vec3>& b, double t) {
   std::vector<Vec3> x(a.size());
   for (size_t v = 0; v < x.size(); ++v) x[v] = (1 - t) * a[v] + t * b[v];
@@ -61,7 +72,8 @@ std::vector<bool> fixed_vertices(const ShellTopology& topology, const std::vecto
 
 //! Carries the solution along t: each advance starts from the last solved
 //! states (extrapolated along their motion) and, when a step does not
-//! converge, splits it in halves, down to kMaxSubstepDepth levels.
+//! converge, splits it in halves, down to kMaxSubstepDepth levels, where a
+//! substep that still fails is restarted once with heavy damping.
 class Stepper {
  public:
   //! \param before the state one step before the source, in this segment's t
@@ -78,8 +90,8 @@ class Stepper {
                    all_pins(pins, options)),
         pin_paths_(source.positions, target.positions, options.rigid_pin_groups,
                    options.rigid_pin_group_names),
-        solver_(segment_.model(), fixed_, length_scale(options.rest ? *options.rest : source),
-                options.solver) {
+        length_scale_(length_scale(options.rest ? *options.rest : source)),
+        solver_(segment_.model(), fixed_, length_scale_, options.solver) {
     if (before) history_.push_back({before->first, before->second});
     history_.push_back({0.0, source.positions});
   }
@@ -94,11 +106,15 @@ class Stepper {
   const ShellModel& model() const { return segment_.model(); }
   const std::vector<Vec3>& positions() const { return history_.back().x; }
 
-  //! Solves at t, from the current state, substepping if needed.
-  //! \throw SolverError when no finite solution is found
+  //! Solves at t, from the current state, substepping if needed; a substep
+  //! of the deepest level that still fails gets one damped restart.
+  //! \throw SolverError when that fails too
   void advance_to(double t, FrameReport& report, int depth = 0) {
-    const bool last_resort = depth == kMaxSubstepDepth;
-    if (attempt(t, report, last_resort)) return;
+    if (attempt(t, report)) return;
+    if (depth == kMaxSubstepDepth) {
+      restart(t, report);
+      return;
+    }
     const double middle = 0.5 * (history_.back().t + t);
     advance_to(middle, report, depth + 1);
     advance_to(t, report, depth + 1);
@@ -112,28 +128,56 @@ class Stepper {
     std::vector<Vec3> x;
   };
 
-  //! One solve at t from the current state; keeps the result if it
-  //! converged, or, as the last resort, if it is at least finite.
-  bool attempt(double t, FrameReport& report, bool last_resort) {
-    std::vector<Vec3> x = first_guess(t);
-    placement_.place(t, x);
-    const FrameResult r = solver_.solve(segment_.targets(t), x);
-    accumulate(r, report);
-    ++report.solves;
-    if (!r.converged && !last_resort) return false;
-    if (!std::isfinite(r.final_energy)) throw SolverError(describe_failure(report, t));
-    placement_.place(t, x);
-    history_.push_back({t, std::move(x)});
-    if (history_.size() > 2) history_.erase(history_.begin());
+  //! One solve at t from the current state, extrapolated; keeps the result
+  //! if it converged.
+  bool attempt(double t, FrameReport& report) {
+    std::vector<Vec3> x = first_guess(t, options_.extrapolate);
+    if (!solve(solver_, t, x, report).converged) return false;
+    keep(t, std::move(x));
     return true;
   }
 
-  //! The last state, moved on along the motion of the last two, with the
-  //! fixed vertices where they belong at t.
-  std::vector<Vec3> first_guess(double t) const {
+  //! The damped restart: the same substep again from the last good state as
+  //! it is (an extrapolated start may be what went wrong), with heavier LM
+  //! damping and at least kRestartIterations iterations.
+  void restart(double t, FrameReport& report) {
+    if (!damped_solver_) {
+      SolverOptions damped = options_.solver;
+      damped.initial_damping = std::max(damped.initial_damping, kRestartDamping);
+      damped.max_iterations = std::max(damped.max_iterations, kRestartIterations);
+      damped_solver_ = std::make_unique<FrameSolver>(segment_.model(), fixed_, length_scale_,
+                                                     damped);
+    }
+    const std::string first_reason = report.solve.reason;
+    std::vector<Vec3> x = first_guess(t, false);
+    ++report.damped_restarts;
+    if (!solve(*damped_solver_, t, x, report).converged)
+      throw SolverError(describe_failure(report, t, first_reason));
+    keep(t, std::move(x));
+  }
+
+  //! Solves at t from x, which holds the result on return (never a
+  //! non-finite position), and adds the solve to the frame's report.
+  FrameResult solve(FrameSolver& solver, double t, std::vector<Vec3>& x, FrameReport& report) {
+    placement_.place(t, x);
+    const FrameResult r = solver.solve(segment_.targets(t), x);
+    accumulate(r, report);
+    ++report.solves;
+    return r;
+  }
+
+  void keep(double t, std::vector<Vec3> x) {
+    placement_.place(t, x);
+    history_.push_back({t, std::move(x)});
+    if (history_.size() > 2) history_.erase(history_.begin());
+  }
+
+  //! The last state, moved on along the motion of the last two if
+  //! `extrapolate`, with the fixed vertices where they belong at t.
+  std::vector<Vec3> first_guess(double t, bool extrapolate) const {
     const State& now = history_.back();
     std::vector<Vec3> x = now.x;
-    const bool extrapolate = options_.extrapolate && history_.size() == 2;
+    extrapolate = extrapolate && history_.size() == 2;
     const double ratio = extrapolate ? (t - now.t) / (now.t - history_.front().t) : 0.0;
     for (size_t v = 0; v < x.size(); ++v) {
       if (fixed_[v])
@@ -159,10 +203,13 @@ class Stepper {
     total.reason = r.reason;
   }
 
-  static std::string describe_failure(const FrameReport& report, double t) {
+  static std::string describe_failure(const FrameReport& report, double t,
+                                      const std::string& first_reason) {
     std::ostringstream out;
-    out << "frame " << report.frame << " (t = " << report.t << "): no finite solution at t = " << t
-        << " after " << report.solves << " solves: " << report.solve.reason;
+    out << "frame " << report.frame << " (t = " << report.t << "): no solution at t = " << t
+        << " after " << report.solves << " solves (substeps down to 1/"
+        << (1 << kMaxSubstepDepth) << " of the step: " << first_reason
+        << "; damped restart from the last good state: " << report.solve.reason << ")";
     return out.str();
   }
 
@@ -173,7 +220,9 @@ class Stepper {
   std::vector<bool> fixed_;
   RigidPlacement placement_;
   PinPaths pin_paths_;
+  double length_scale_;
   FrameSolver solver_;
+  std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
   std::vector<State> history_;  //!< the last one or two solved states
 };
 

@@ -43,6 +43,9 @@ struct FrameReport {
   FrameResult solve;   //!< iterations, energies, convergence, summed over solves
   int segment = 0;     //!< 0 for the first pair of keyframes, and so on
   int solves = 0;      //!< 1, or more when the step from the previous frame was split
+  //! Substeps that failed at the deepest split and were solved again from
+  //! the last good state with heavy damping (each also counts in `solves`).
+  int damped_restarts = 0;
   double seconds = 0;  //!< wall time of the solve
 };
 
@@ -61,7 +64,8 @@ using FrameCallback = std::function<void(const FrameReport&, const std::vector<V
 //! Interpolates source -> target.
 //! \pre the meshes are validated and have the same triangles
 //! \param pins  vertex numbers (of the welded mesh) that follow the keyframes
-//! \throw SolverError when a frame cannot be solved to finite positions
+//! \throw SolverError naming the frame and the reason when a frame's solve
+//!        does not converge even in substeps and after a damped restart
 Interpolation interpolate(const TriangleMesh& source, const TriangleMesh& target,
                           const std::vector<int>& pins, const InterpolationOptions& options,
                           const FrameCallback& on_frame = {});

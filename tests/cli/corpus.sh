@@ -2,7 +2,8 @@
 # End-to-end: the bad-input corpus (tests/corpus/). Every case of
 # tests/corpus/cases.tsv exits with its documented code and prints its message
 # on an "error: " line, leaves no output file, leaves an existing output file
-# byte-identical, and leaves every file of the folder as it was.
+# byte-identical, and leaves every file of the folder as it was. Then the
+# same for an output folder without write permission.
 #
 #   bash corpus.sh PATH_TO_shellmorph PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -39,7 +40,7 @@ run_case() {
   local before after problems=()
   before=$(snapshot)
   cd "$RUN"
-  run_command "$SHELLMORPH" "$@"
+  run_command ${AS_USER[@]+"${AS_USER[@]}"} "$SHELLMORPH" "$@"
   cd - >/dev/null
   after=$(snapshot)
   [[ $RC -eq $code ]] || problems+=("exit code $RC, expected $code")
@@ -64,6 +65,7 @@ run_case() {
   fi
 }
 
+AS_USER=()  # a command prefix that runs shellmorph as another user
 cases=0
 while IFS=$'\t' read -r name args code message; do
   [[ -z $name || $name == \#* || $name == case ]] && continue
@@ -79,6 +81,27 @@ while IFS=$'\t' read -r name args code message; do
     run_case "$name" "$code" "$message" "" "${words[@]}"
   fi
 done <"$CORPUS/cases.tsv"
+
+# An output folder without write permission (exit 4). Root writes anywhere,
+# so as root the case runs as nobody (setpriv); output_in_proc above is a
+# folder that even root cannot write.
+mkdir "$RUN/read_only"
+make_sentinel "$RUN/read_only/out-existing.glb"
+chmod 555 "$RUN/read_only"
+if [[ $(id -u) -eq 0 ]] && command -v setpriv >/dev/null 2>&1; then
+  chmod o+rx "$WORK"
+  AS_USER=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+fi
+if [[ $(id -u) -ne 0 || ${#AS_USER[@]} -gt 0 ]] && ${AS_USER[@]+"${AS_USER[@]}"} "$SHELLMORPH" --version >/dev/null 2>&1; then
+  for out in read_only/out.glb read_only/out-existing.glb; do
+    run_case output_read_only_dir 4 "$out: cannot write (Permission denied)" "$out" \
+      interpolate box.obj box_pulled.obj --frames 3 -o "$out"
+  done
+else
+  pass "output_read_only_dir: skipped (root without setpriv, or shellmorph cannot run as nobody)"
+fi
+AS_USER=()
+chmod 755 "$RUN/read_only"
 
 check "at least 30 cases in cases.tsv (found $cases)" -- test "$cases" -ge 30
 check "no temporaries (*.tmp-*) left" -- test -z "$(stray_temporaries "$RUN")"

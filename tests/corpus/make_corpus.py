@@ -170,6 +170,7 @@ FILES = {
     "index.glb": glb(tris=T[:11] + [(3, 7, 8)]),
     # Empty files.
     "empty.obj": "",
+    "empty.off": "",
     "empty.ply": "",
     "empty.stl": "",
     "empty.glb": "",
@@ -190,6 +191,9 @@ FILES = {
     "pins_negative.txt": "-3\n",
     "pins_binary.txt": GARBAGE[:64],
     "pins_empty.txt": "# none\n",
+    # A pose no solve reaches: pins.txt holds the x = 0 side, which the box
+    # turned by 180 degrees squashes to a line at mid-time.
+    "box_turned.obj": obj([(1 - x, 1 - y, z) for x, y, z in V]),
     # Regular file used as a directory in an output path.
     "regular_file": "not a directory\n",
 }
