@@ -75,7 +75,7 @@ check "  ... the version is CMakeLists.txt's project VERSION ($version)" \
 
 echo "# usage errors"
 expect_failure 1 "missing command (see 'shellmorph --help')" -- "$SHELLMORPH"
-expect_failure 1 "unknown command 'frobnicate' (expected interpolate, energy, check, compare, batch or preview" -- "$SHELLMORPH" frobnicate
+expect_failure 1 "unknown command 'frobnicate' (expected interpolate, deform, energy, check, compare, batch or preview" -- "$SHELLMORPH" frobnicate
 expect_failure 1 "unknown command '--bogus'" -- "$SHELLMORPH" --bogus
 expect_failure 1 "unknown command 'INTERPOLATE'" -- "$SHELLMORPH" INTERPOLATE
 expect_failure 1 "unknown option '--version' (see 'shellmorph interpolate --help')" \
