@@ -27,7 +27,7 @@ set(SHELLMORPH_BUILD_TESTS OFF CACHE BOOL "" FORCE)
 set(SHELLMORPH_BUILD_BENCH OFF CACHE BOOL "" FORCE)
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/.. shellmorph EXCLUDE_FROM_ALL)
 
-foreach(name pin_list mesh_reader)
+foreach(name pin_list handle_list mesh_reader)
   add_executable(fuzz_${name} ${name}_fuzzer.cpp)
   target_link_libraries(fuzz_${name} PRIVATE shellmorph_lib)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -26,16 +26,17 @@ fi
 
 build=$here/build-fuzz
 CXX=$clang cmake -S "$here/fuzz" -B "$build" -G Ninja >&2
-cmake --build "$build" -j"$(nproc)" --target fuzz_pin_list fuzz_mesh_reader >&2
+cmake --build "$build" -j"$(nproc)" --target fuzz_pin_list fuzz_handle_list fuzz_mesh_reader >&2
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export OPENBLAS_NUM_THREADS=1
 mkdir -p "$build/artifacts"
 status=0
-for name in pin_list mesh_reader; do
+for name in pin_list handle_list mesh_reader; do
   case $name in
     pin_list) seeds=$here/fuzz/corpus/pins dict=() ;;
+    handle_list) seeds=$here/fuzz/corpus/handles dict=() ;;
     mesh_reader) seeds=$here/fuzz/corpus/mesh dict=(-dict="$here/fuzz/mesh.dict") ;;
   esac
   work=$build/corpus/$name

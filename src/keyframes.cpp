@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 namespace shellmorph {
 namespace {
@@ -135,24 +136,18 @@ std::vector<int> load_pins(const std::vector<std::string>& paths, const MeshFile
 }
 
 std::vector<Handle> load_handles(const std::string& path, const MeshFile& mesh) {
-  std::vector<Handle> welded;
-  std::vector<int> file_vertex;  // of each welded handle, for messages
+  std::map<int, Handle> by_welded;  // welded vertex -> its first handle (file numbering)
   for (const Handle& h : read_handle_list(path, static_cast<int>(mesh.file_positions.size()))) {
-    const int w = mesh.welded_index[h.vertex];
-    const auto same = std::find_if(welded.begin(), welded.end(),
-                                   [&](const Handle& other) { return other.vertex == w; });
-    if (same == welded.end()) {
-      welded.push_back({w, h.position});
-      file_vertex.push_back(h.vertex);
-    } else if (same->position != h.position) {
-      throw InputError(path + ": vertices " + std::to_string(file_vertex[same - welded.begin()]) +
-                       " and " + std::to_string(h.vertex) + " of " + mesh.path +
+    const auto [at, added] = by_welded.emplace(mesh.welded_index[h.vertex], h);
+    if (!added && at->second.position != h.position) {
+      throw InputError(path + ": vertices " + std::to_string(at->second.vertex) + " and " +
+                       std::to_string(h.vertex) + " of " + mesh.path +
                        " are one point of the surface but are given different positions "
                        "(expected the same position, or one of them)");
     }
   }
-  std::sort(welded.begin(), welded.end(),
-            [](const Handle& a, const Handle& b) { return a.vertex < b.vertex; });
+  std::vector<Handle> welded;
+  for (const auto& [w, h] : by_welded) welded.push_back({w, h.position});
   return welded;
 }
 

@@ -33,6 +33,12 @@ class ScopedTimer {
 //! refactors instead of reusing the factor.
 constexpr int kRefactorAfter = 6;
 
+//! An accepted step whose actual decrease exceeds the predicted one by this
+//! factor is tried at twice, four times... its length, up to
+//! 2^kMaxStepDoublings.
+constexpr double kDoubleStepGain = 1.5;
+constexpr int kMaxStepDoublings = 6;
+
 }  // namespace
 
 struct FrameSolver::Impl {
@@ -77,8 +83,8 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
       length_scale(scale),
       linearization(m, fixed, o.threads > 0 ? o.threads : hardware_threads()) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
-      !(options.cost_tolerance >= 0) || !(options.initial_damping > 0) || !(scale > 0) ||
-      options.threads < 0)
+      !(options.cost_tolerance >= 0) || !(options.remaining_tolerance >= 0) ||
+      !(options.initial_damping > 0) || !(scale > 0) || options.threads < 0)
     throw SolverError(
         "invalid solver options (expected positive iteration limit, tolerances, "
         "damping and length scale, and a thread count of 0 or more)");
@@ -238,6 +244,9 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   double damping_growth = 2;
   const double step_limit = options.step_tolerance * length_scale;
   std::vector<double> trial_alpha = alpha ? *alpha : std::vector<double>();
+  // The energy decreases of the last two accepted steps, for the rate of
+  // linear convergence (0: none yet).
+  double last_decrease = 0, decrease_before = 0;
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
     // Reuse the last factorization as a preconditioner while it keeps the
@@ -290,7 +299,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
                    step.dot(weights.cross * alpha_step) -
                    0.5 * alpha_step.dot(linearization.weight_gram() * alpha_step);
     }
-    const double trial_energy = timed_evaluate(trial, false);
+    double trial_energy = timed_evaluate(trial, false);
     // The decrease the linear model predicts (steps may be inexact).
     const double actual = energy - trial_energy;
     if (!(longest_move > step_limit) && trial_energy <= energy) {
@@ -303,14 +312,59 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     }
     const double gain = actual / predicted;
     if (std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) {
+      // A gain well above 1 means the energy curves less along the step than
+      // J^T J says: large residuals whose second derivatives Gauss-Newton
+      // leaves out, e.g. a compressed shell about to buckle, where the steps
+      // creep away from a saddle at a near-constant, tiny decrease. Then try
+      // the step doubled, and again, while that keeps lowering the energy
+      // (the weights' step too, when they are unknowns).
+      if (gain > kDoubleStepGain) {
+        std::vector<Vec3> further = trial;
+        std::vector<double> further_alpha = trial_alpha;
+        double factor = 1;
+        for (int k = 0; k < kMaxStepDoublings; ++k) {
+          factor *= 2;
+          for (size_t v = 0; v < positions.size(); ++v) {
+            const int u = linearization.unknown_of(v);
+            if (u >= 0) further[v] = positions[v] + factor * step.segment<3>(u);
+          }
+          if (alpha) {
+            for (size_t i = 0; i < alpha->size(); ++i)
+              further_alpha[i] = (*alpha)[i] + factor * alpha_step[i];
+            linearization.set_targets(model.targets(further_alpha));
+          }
+          const double further_energy = timed_evaluate(further, false);
+          if (!(further_energy < trial_energy)) break;
+          trial.swap(further);
+          trial_alpha.swap(further_alpha);
+          trial_energy = further_energy;
+        }
+        // The next linearization is at the accepted weights.
+        if (alpha) linearization.set_targets(model.targets(trial_alpha));
+      }
       if (alpha) *alpha = trial_alpha;
+      const double decrease = energy - trial_energy;
       positions.swap(trial);
       energy = trial_energy;
-      if (actual <= options.cost_tolerance * energy || energy <= 1e-30) {
+      if (decrease <= options.cost_tolerance * energy || energy <= 1e-30) {
         result.converged = true;
         result.reason = "energy decrease below tolerance";
         break;
       }
+      // Gauss-Newton converges only linearly when the residuals stay large:
+      // successive decreases shrink by a rate q < 1, and the energy still to
+      // gain is about decrease * q / (1 - q). Taking q as the larger of the
+      // last two ratios keeps one lucky step from stopping the solve.
+      if (last_decrease > 0 && decrease_before > 0) {
+        const double rate = std::max(decrease / last_decrease, last_decrease / decrease_before);
+        if (rate < 1 && decrease * rate <= options.remaining_tolerance * (1 - rate) * energy) {
+          result.converged = true;
+          result.reason = "remaining energy decrease below tolerance";
+          break;
+        }
+      }
+      decrease_before = last_decrease;
+      last_decrease = decrease;
       damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
       damping = std::max(damping, 1e-15);
       damping_growth = 2;

@@ -32,8 +32,13 @@ struct SolverOptions {
   //! Converged when an accepted step moves no vertex farther than this
   //! fraction of the rest shape's bounding-box diagonal...
   double step_tolerance = 1e-6;
-  //! ...or lowers the energy by less than this fraction of it.
+  //! ...or lowers the energy by less than this fraction of it...
   double cost_tolerance = 1e-12;
+  //! ...or, converging linearly (Gauss-Newton on large residuals, e.g. a
+  //! shape whose targets are not reachable), the energy still to gain,
+  //! estimated from the ratio of successive decreases, is below this fraction
+  //! of it.
+  double remaining_tolerance = 1e-7;
   //! Levenberg-Marquardt damping at the start of each frame, relative to the
   //! diagonal of J^T J; small, because warm starts begin close.
   double initial_damping = 1e-8;

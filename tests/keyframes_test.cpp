@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "errors.h"
 #include "mesh_io.h"
 #include "test_meshes.h"
 
@@ -126,6 +127,27 @@ TEST(KeyframesNotes, VolumeChangingSignIsAWarning) {
   EXPECT_EQ(warning.rfind("warning: b.obj: closed component 0 is inside out relative to a.obj", 0),
             0u)
       << warning;
+}
+
+TEST(LoadHandles, MapsFileVerticesOntoTheWeldedMesh) {
+  // The box with vertex 0 written twice (file vertex 8 is a copy used by one
+  // triangle): welded, they are one point.
+  const std::string obj = write_temp_file(
+      "handles_box.obj",
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\nv 0 0 0\n"
+      "f 9 3 2\nf 2 3 4\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\nf 3 7 4\nf 4 7 8\n"
+      "f 1 5 3\nf 3 5 7\nf 2 4 6\nf 4 8 6\n");
+  const MeshFile mesh = load_keyframe(obj);
+  ASSERT_EQ(mesh.mesh.vertex_count(), 8);
+  const std::string same = write_temp_file("same.txt", "8 0 0 -1\n0 0 0 -1\n7 2 2 2\n");
+  const std::vector<Handle> handles = load_handles(same, mesh);
+  ASSERT_EQ(handles.size(), 2u);
+  EXPECT_EQ(handles[0].vertex, mesh.welded_index[0]);
+  EXPECT_EQ(handles[0].position, Vec3(0, 0, -1));
+  EXPECT_EQ(handles[1].vertex, mesh.welded_index[7]);
+  const std::string differ = write_temp_file("differ.txt", "0 0 0 -1\n8 0 0 1\n");
+  expect_error_containing<InputError>([&] { load_handles(differ, mesh); },
+                                      {"differ.txt", "vertices 0 and 8", "different positions"});
 }
 
 }  // namespace

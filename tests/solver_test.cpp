@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <utility>
 
 namespace shellmorph {
 namespace {
@@ -46,6 +48,61 @@ TEST(Solver, MatchesStockCeresFrameByFrame) {
   }
 }
 
+//! An icosphere of radius 1, subdivided `levels` times (as bench/make_sphere.py).
+TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriangleMesh m;
+  for (const Vec3& p : {Vec3(-1, t, 0), Vec3(1, t, 0), Vec3(-1, -t, 0), Vec3(1, -t, 0),
+                        Vec3(0, -1, t), Vec3(0, 1, t), Vec3(0, -1, -t), Vec3(0, 1, -t),
+                        Vec3(t, 0, -1), Vec3(t, 0, 1), Vec3(-t, 0, -1), Vec3(-t, 0, 1)})
+    m.positions.push_back(p.normalized());
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> middle;
+    auto mid = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto [it, added] = middle.emplace(key, m.vertex_count());
+      if (added) m.positions.push_back((m.positions[a] + m.positions[b]).normalized());
+      return it->second;
+    };
+    std::vector<Triangle> refined;
+    for (const Triangle& f : m.triangles) {
+      const int ab = mid(f[0], f[1]), bc = mid(f[1], f[2]), ca = mid(f[2], f[0]);
+      refined.insert(refined.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
+    }
+    m.triangles = refined;
+  }
+  return m;
+}
+
+TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
+  // Squashed to 60 % of its height at the same volume, without pins: its
+  // targets are not reachable, the residuals stay large and Gauss-Newton
+  // converges linearly (and creeps past saddles where the shell buckles).
+  // Each frame must converge in one solve, at the energy of a solve with only
+  // the strict tests (remaining_tolerance 0) within 1 %.
+  const TriangleMesh sphere = icosphere(2);
+  TriangleMesh squashed = sphere;
+  for (Vec3& p : squashed.positions)
+    p = Vec3(p.x() / std::sqrt(0.6), p.y() / std::sqrt(0.6), 0.6 * p.z());
+  InterpolationOptions options;
+  options.frames = 8;
+  const Interpolation result = interpolate(sphere, squashed, {}, options);
+  options.solver.remaining_tolerance = 0;
+  const Interpolation strict = interpolate(sphere, squashed, {}, options);
+  ASSERT_EQ(result.reports.size(), 6u);
+  for (size_t k = 0; k < result.reports.size(); ++k) {
+    EXPECT_TRUE(result.reports[k].solve.converged) << "frame " << k + 1;
+    EXPECT_EQ(result.reports[k].solves, 1) << "frame " << k + 1;
+    const double reference = strict.reports[k].solve.final_energy;
+    EXPECT_NEAR(result.reports[k].solve.final_energy, reference, 0.01 * reference)
+        << "frame " << k + 1;
+  }
+}
+
 TEST(Solver, VolumeRowIsHandledExactlyOnThePulledBox) {
   // The pulled box changes volume; with the volume term much stiffer than
   // the others the frames' volumes follow the linear targets closely, as
@@ -76,6 +133,9 @@ TEST(Solver, RejectsInvalidOptions) {
   options.max_iterations = 0;
   EXPECT_THROW(FrameSolver(model, std::vector<bool>(8, false), 1.0, options), SolverError);
   EXPECT_THROW(FrameSolver(model, std::vector<bool>(8, false), 0.0, SolverOptions{}), SolverError);
+  options = SolverOptions{};
+  options.remaining_tolerance = -1;
+  EXPECT_THROW(FrameSolver(model, std::vector<bool>(8, false), 1.0, options), SolverError);
 }
 
 TEST(Solver, StopsAtOnceWhenEveryVertexIsFixed) {
