@@ -44,12 +44,6 @@ constexpr double kRestartDamping = 1e-3;
 //! small --max-iterations can no longer be answered by splitting further.
 constexpr int kRestartIterations = 30;
 
-std::vector<Vec3> blend(const std::vector<Vec3>& a, const std::vector<Vec3>& b, double t) {
-  std::vector<Vec3> x(a.size());
-  for (size_t v = 0; v < x.size(); ++v) x[v] = (1 - t) * a[v] + t * b[v];
-  return x;
-}
-
 //! Vertices the solver does not move: pins, and vertices on no triangle
 //! (they carry no energy); both follow the keyframes linearly.
 //! Plain pins and the vertices of every rigid group, sorted and unique.
