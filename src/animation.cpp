@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <utility>
@@ -40,9 +41,13 @@ namespace {
 //! iterations as undamped on the pulled box, 1.9x on the bent tube (2.2x with
 //! 1e-2).
 constexpr double kRestartDamping = 1e-3;
-//! Iterations a damped restart may take, at least: at the deepest split a
-//! small --max-iterations can no longer be answered by splitting further.
+//! Iterations a damped restart may take: at least this, and
+//! kRestartIterationFactor times --max-iterations. At the deepest split a
+//! small limit can no longer be answered by splitting further, and a shape
+//! that buckles (a sphere squashed at constant volume) needs more than 30
+//! iterations in one solve however short the step.
 constexpr int kRestartIterations = 30;
+constexpr int kRestartIterationFactor = 10;
 
 //! Vertices the solver does not move: pins, and vertices on no triangle
 //! (they carry no energy); both follow the keyframes linearly.
@@ -133,19 +138,22 @@ class Stepper {
 
   //! The damped restart: the same substep again from the last good state as
   //! it is (an extrapolated start may be what went wrong), with heavier LM
-  //! damping and at least kRestartIterations iterations.
+  //! damping and more iterations. Its result is kept if it is finite, even
+  //! if not converged (the frame's report says so and the CLI warns); a
+  //! frame with no finite solution is an error.
   void restart(double t, FrameReport& report) {
     if (!damped_solver_) {
       SolverOptions damped = options_.solver;
       damped.initial_damping = std::max(damped.initial_damping, kRestartDamping);
-      damped.max_iterations = std::max(damped.max_iterations, kRestartIterations);
+      damped.max_iterations =
+          std::max(kRestartIterationFactor * damped.max_iterations, kRestartIterations);
       damped_solver_ = std::make_unique<FrameSolver>(segment_.model(), fixed_, length_scale_,
                                                      damped);
     }
     const std::string first_reason = report.solve.reason;
     std::vector<Vec3> x = first_guess(t, false);
     ++report.damped_restarts;
-    if (!solve(*damped_solver_, t, x, report).converged)
+    if (!std::isfinite(solve(*damped_solver_, t, x, report).final_energy))
       throw SolverError(describe_failure(report, t, first_reason));
     keep(t, std::move(x));
   }
