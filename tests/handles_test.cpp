@@ -41,7 +41,7 @@ TEST(Handles, ErrorsNameFileLineAndExpectation) {
                                       {"h.txt:3:", "vertex 1 is given twice (first on line 1)"});
   expect_error_containing<InputError>(parse("# nothing\n\n"),
                                       {"h.txt: no handles (expected at least one line INDEX X Y Z)"});
-  expect_error_containing<InputError>(parse(std::string("1 0 \x01\xff 0\n", 11)),
+  expect_error_containing<InputError>(parse("1 0 \x01\xff 0\n"),
                                       {"'\\x01\\xff' is not a coordinate"});
 }
 
