@@ -26,8 +26,9 @@ bool read_stiffness(OptionReader& reader, Stiffness& stiffness, bool& volume_giv
 
 extern const char* const kStiffnessHelp;
 
-//! --solver's value. \throw UsageError for an unknown solver
-SolverBackend parse_backend(const std::string& text);
+//! Reads --max-iterations, --solver or --threads if the current argument is
+//! one of them. \throw UsageError for a bad value
+bool read_solver_option(OptionReader& reader, SolverOptions& solver);
 
 //! Refuses, before any work, an output that would overwrite one of `inputs`
 //! or whose directory does not exist; "-" (standard output) only if it is

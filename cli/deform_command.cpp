@@ -102,15 +102,10 @@ DeformSettings parse(const std::vector<std::string>& args, bool& help) {
       s.deformation.steps = parse_integer("--steps", text, 1, kMaxMorphTargets);
     } else if (reader.value("--fps", text)) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
-    } else if (reader.value("--max-iterations", text)) {
-      s.deformation.solver.max_iterations = parse_integer("--max-iterations", text, 1, 100000);
-    } else if (reader.value("--solver", text)) {
-      s.deformation.solver.backend = parse_backend(text);
-    } else if (reader.value("--threads", text)) {
-      s.deformation.solver.threads = parse_integer("--threads", text, 0, 1024);
     } else if (reader.flag("--quiet", "-q")) {
       s.quiet = true;
-    } else if (!read_stiffness(reader, s.deformation.stiffness, volume_given)) {
+    } else if (!read_solver_option(reader, s.deformation.solver) &&
+               !read_stiffness(reader, s.deformation.stiffness, volume_given)) {
       reader.reject("deform");
     }
   }

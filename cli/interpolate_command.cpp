@@ -185,14 +185,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       frames_given = true;
     } else if (reader.value("--fps", text)) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
-    } else if (reader.value("--max-iterations", text)) {
-      s.interpolation.solver.max_iterations = parse_integer("--max-iterations", text, 1, 100000);
     } else if (reader.value("--ease", text)) {
       s.interpolation.timing = Easing::parse(text);
-    } else if (reader.value("--solver", text)) {
-      s.interpolation.solver.backend = parse_backend(text);
-    } else if (reader.value("--threads", text)) {
-      s.interpolation.solver.threads = parse_integer("--threads", text, 0, 1024);
     } else if (reader.flag("--no-extrapolate")) {
       s.interpolation.extrapolate = false;
     } else if (reader.flag("--verbose", "-v")) {
@@ -216,7 +210,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.selection.mesh = text;
     } else if (reader.value("--primitive", text)) {
       s.selection.primitive = parse_integer("--primitive", text, 0, 1 << 30);
-    } else if (!read_stiffness(reader, s.interpolation.stiffness, s.volume_given)) {
+    } else if (!read_solver_option(reader, s.interpolation.solver) &&
+               !read_stiffness(reader, s.interpolation.stiffness, s.volume_given)) {
       reader.reject("interpolate");
     }
   }

@@ -163,7 +163,7 @@ class Stepper {
   FrameResult solve(FrameSolver& solver, double t, std::vector<Vec3>& x, FrameReport& report) {
     placement_.place(t, x);
     const FrameResult r = solver.solve(segment_.targets(t), x);
-    accumulate(r, report);
+    add_solve(report.solve, r, report.solves == 0);
     ++report.solves;
     return r;
   }
@@ -189,20 +189,6 @@ class Stepper {
     }
     pin_paths_.place(t, x);
     return x;
-  }
-
-  static void accumulate(const FrameResult& r, FrameReport& report) {
-    FrameResult& total = report.solve;
-    if (report.solves == 0) total.initial_energy = r.initial_energy;
-    total.iterations += r.iterations;
-    total.factorizations += r.factorizations;
-    total.factorization_seconds += r.factorization_seconds;
-    total.evaluation_seconds += r.evaluation_seconds;
-    total.solve_seconds += r.solve_seconds;
-    total.preconditioned_iterations += r.preconditioned_iterations;
-    total.final_energy = r.final_energy;
-    total.converged = r.converged;
-    total.reason = r.reason;
   }
 
   static std::string describe_failure(const FrameReport& report, double t,

@@ -100,17 +100,7 @@ class DeformStepper {
     const FrameResult r = options_.alpha.empty()
                               ? solver_.solve_weights(alpha, x)
                               : solver_.solve(model_.targets(options_.alpha), x);
-    FrameResult& total = report.solve;
-    if (report.solves == 0) total.initial_energy = r.initial_energy;
-    total.iterations += r.iterations;
-    total.factorizations += r.factorizations;
-    total.factorization_seconds += r.factorization_seconds;
-    total.evaluation_seconds += r.evaluation_seconds;
-    total.solve_seconds += r.solve_seconds;
-    total.preconditioned_iterations += r.preconditioned_iterations;
-    total.final_energy = r.final_energy;
-    total.converged = r.converged;
-    total.reason = r.reason;
+    add_solve(report.solve, r, report.solves == 0);
     ++report.solves;
     if (!r.converged && !last_resort) return false;
     if (!std::isfinite(r.final_energy)) {

@@ -391,6 +391,19 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   return result;
 }
 
+void add_solve(FrameResult& total, const FrameResult& r, bool first) {
+  if (first) total.initial_energy = r.initial_energy;
+  total.iterations += r.iterations;
+  total.factorizations += r.factorizations;
+  total.factorization_seconds += r.factorization_seconds;
+  total.evaluation_seconds += r.evaluation_seconds;
+  total.solve_seconds += r.solve_seconds;
+  total.preconditioned_iterations += r.preconditioned_iterations;
+  total.final_energy = r.final_energy;
+  total.converged = r.converged;
+  total.reason = r.reason;
+}
+
 FrameSolver::FrameSolver(const ShellModel& model, const std::vector<bool>& fixed,
                          double length_scale, const SolverOptions& options) {
   if (options.backend == SolverBackend::shellmorph)

@@ -61,6 +61,11 @@ struct FrameResult {
   std::string reason;  //!< why the iteration stopped, for reports
 };
 
+//! Adds one solve to `total`, the sum over the solves of a frame or step:
+//! counts and times add up; the initial energy is the first solve's
+//! (`first`), the final energy and outcome the last one's.
+void add_solve(FrameResult& total, const FrameResult& r, bool first);
+
 //! One solver per animation: the sparsity pattern and the symbolic
 //! factorization are computed once, in the constructor, and reused by every
 //! solve.

@@ -15,11 +15,12 @@
 namespace shellmorph {
 namespace {
 
-//! Checks the cost function's Jacobians at the given parameter blocks.
+//! Checks Jacobians at parameter blocks of any sizes.
 ::testing::AssertionResult jacobians_match(const ceres::CostFunction& cost,
-                                           std::vector<Vec3> points, double tolerance) {
+                                           const std::vector<std::vector<double>>& blocks,
+                                           double tolerance) {
   std::vector<const double*> parameters;
-  for (const Vec3& p : points) parameters.push_back(p.data());
+  for (const auto& block : blocks) parameters.push_back(block.data());
   ceres::NumericDiffOptions numeric;
   numeric.relative_step_size = 1e-7;
   numeric.ridders_relative_initial_step_size = 1e-3;
@@ -28,6 +29,14 @@ namespace {
   ceres::GradientChecker::ProbeResults results;
   if (checker.Probe(parameters.data(), tolerance, &results)) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << results.error_log;
+}
+
+//! Checks the cost function's Jacobians at the given points (3 each).
+::testing::AssertionResult jacobians_match(const ceres::CostFunction& cost,
+                                           const std::vector<Vec3>& points, double tolerance) {
+  std::vector<std::vector<double>> blocks;
+  for (const Vec3& p : points) blocks.push_back({p.x(), p.y(), p.z()});
+  return jacobians_match(cost, blocks, tolerance);
 }
 
 //! A wedge with edge (i, j) on the x axis and its two wings at the given
@@ -124,22 +133,6 @@ TEST(CostFunctions, VolumeOfTheUnitBoxIsOne) {
   double residual = 0;
   ASSERT_TRUE(cost.Evaluate(parameters.data(), &residual, nullptr));
   EXPECT_NEAR(residual, 1.0, 1e-14);
-}
-
-//! Checks Jacobians at parameter blocks of any sizes.
-::testing::AssertionResult jacobians_match(const ceres::CostFunction& cost,
-                                           const std::vector<std::vector<double>>& blocks,
-                                           double tolerance) {
-  std::vector<const double*> parameters;
-  for (const auto& block : blocks) parameters.push_back(block.data());
-  ceres::NumericDiffOptions numeric;
-  numeric.relative_step_size = 1e-7;
-  numeric.ridders_relative_initial_step_size = 1e-3;
-  ceres::GradientChecker checker(&cost, static_cast<std::vector<const ceres::Manifold*>*>(nullptr),
-                                 numeric);
-  ceres::GradientChecker::ProbeResults results;
-  if (checker.Probe(parameters.data(), tolerance, &results)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << results.error_log;
 }
 
 std::vector<std::vector<double>> blocks_of(const std::vector<Vec3>& points,
