@@ -5,6 +5,9 @@
 #
 #   ./scripts/fuzz.sh [SECONDS_PER_FUZZER]     (default 60)
 #
+# FUZZ_SEED=N fixes libFuzzer's random seed (CI uses 1, so a run can be
+# repeated); unset or 0, every run mutates differently.
+#
 # Exits 1 if any fuzzer finds a crash, a leak, a hang (> 10 s per input) or
 # an input that needs more than 2 GB; the input is in build-fuzz/artifacts/.
 # New interesting inputs collect in build-fuzz/corpus/ (not in the repo);
@@ -43,7 +46,7 @@ for name in pin_list handle_list mesh_reader; do
   mkdir -p "$work"
   echo "fuzz: $name for ${seconds}s" >&2
   if ! "$build/fuzz_$name" "$work" "$seeds" "${dict[@]}" -max_total_time="$seconds" \
-    -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+    -seed="${FUZZ_SEED:-0}" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$build/artifacts/$name-" 2>"$build/$name.log"; then
     echo "fuzz: $name FAILED; see $build/$name.log and $build/artifacts/" >&2
     tail -n 40 "$build/$name.log" >&2

@@ -853,10 +853,23 @@ void check_ply_header(const std::string& path) {
       data_start == std::string::npos ? 0 : bytes.size() - data_start - 1;
   std::vector<PlyElement> elements;
   bool ascii = false;
+  bool format = false;
   for_each_line(bytes.substr(0, end), [&](int line, const std::vector<std::string_view>& words) {
-    if (line > 1 && !words.empty())
+    if (line == 1 && (words.size() != 1 || words[0] != "ply")) {
+      throw InputError(line_of(path, line) +
+                       ": the first line of a PLY file is 'ply' alone (expected 'ply')");
+    }
+    if (line > 1 && !words.empty()) {
       check_ply_header_line(path, line, words, data_bytes, elements, ascii);
+      if (words[0] == "format") format = true;
+    }
   });
+  // OpenMesh loops on a header without a format line.
+  if (!format) {
+    throw InputError(path +
+                     ": the PLY header has no format line (expected 'format ascii 1.0' or "
+                     "'format binary_little_endian 1.0' before end_header)");
+  }
   if (ascii) check_ply_ascii_data(path, bytes, data_start, elements);
 }
 

@@ -56,7 +56,7 @@ Eigen::Matrix3d best_fit_rotation(const std::vector<Vec3>& a, const Vec3& a_cent
 
 RigidPlacement::RigidPlacement(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
                                const std::vector<bool>& used, const std::vector<int>& pins)
-    : source_(source), target_(target), used_(used), pins_(pins) {
+    : source_(source), used_(used), pins_(pins) {
   if (pins.empty()) {
     free_motion_ = FreeMotion::rigid;
   } else {

@@ -47,7 +47,6 @@ class RigidPlacement {
 
  private:
   const std::vector<Vec3>& source_;
-  const std::vector<Vec3>& target_;
   std::vector<bool> used_;
   std::vector<int> pins_;
   FreeMotion free_motion_;

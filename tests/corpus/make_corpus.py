@@ -145,6 +145,7 @@ FILES = {
     "cut_binary.ply": ply_binary()[:-30],
     "cut_header.ply": ply_ascii()[:ply_ascii().index("element face")],
     "bad_header.ply": ply_ascii().replace("element vertex", "elemnt vertex"),
+    "no_format.ply": ply_ascii().replace("format ascii 1.0\n", ""),
     "huge_count.ply": ply_ascii().replace("element face 6", "element face 4000000000"),
     "word_in_data.ply": ply_ascii().replace("4 0 4 6 2", "4 0 4 six 2"),
     "cut.stl": stl_ascii()[:300],
