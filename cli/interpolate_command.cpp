@@ -68,7 +68,7 @@ const char* const kHelp =
     "  --threads N        threads evaluating the energy; 0 = one per core (default);\n"
     "                     the output is the same for every N\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
-    "                     motion of the previous two\n"
+    "                     previous two to four extrapolated (line, parabola, cubic)\n"
     "  --log FILE         one JSON line per frame and one with totals ('-': stdout);\n"
     "                     see LOG FORMAT in shellmorph(1)\n"
     "  -q, --quiet        print nothing but errors (no progress, notes or warnings)\n"

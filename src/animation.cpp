@@ -98,8 +98,9 @@ class Stepper {
   //! The state before the last one, for the next segment's extrapolation.
   const std::vector<Vec3>* previous_positions(double& t) const {
     if (history_.size() < 2) return nullptr;
-    t = history_.front().t;
-    return &history_.front().x;
+    const State& previous = history_[history_.size() - 2];
+    t = previous.t;
+    return &previous.x;
   }
 
   const ShellModel& model() const { return segment_.model(); }
@@ -121,6 +122,7 @@ class Stepper {
 
  private:
   static constexpr int kMaxSubstepDepth = 6;
+  static constexpr size_t kHistory = 4;  //!< solved states kept for extrapolation
 
   struct State {
     double t;
@@ -171,21 +173,54 @@ class Stepper {
   void keep(double t, std::vector<Vec3> x) {
     placement_.place(t, x);
     history_.push_back({t, std::move(x)});
-    if (history_.size() > 2) history_.erase(history_.begin());
+    if (history_.size() > kHistory) history_.erase(history_.begin());
   }
 
-  //! The last state, moved on along the motion of the last two if
-  //! `extrapolate`, with the fixed vertices where they belong at t.
+  //! The first guess at t: the last state with the fixed vertices where
+  //! they belong at t, moved on along the motion of the states before it
+  //! if `extrapolate`: by the polynomial through the last two, three or
+  //! four states, whichever starts lowest in energy. A turning part moves on
+  //! a circle, which the line through two states leaves by O(step^2) and the
+  //! cubic through four by O(step^4); the energy picks the line where the
+  //! motion is not smooth (after a substep, across a keyframe boundary).
+  //! Measured on the 100k-vertex tube bent by 180 degrees, 24 frames: the
+  //! first guesses' energies are about 0.002 instead of 6.3 with the line
+  //! alone (converged: 5e-4 to 8e-4).
   std::vector<Vec3> first_guess(double t, bool extrapolate) const {
-    const State& now = history_.back();
-    std::vector<Vec3> x = now.x;
-    extrapolate = extrapolate && history_.size() == 2;
-    const double ratio = extrapolate ? (t - now.t) / (now.t - history_.front().t) : 0.0;
+    if (!extrapolate || history_.size() < 2) return extrapolated(t, 1);
+    std::vector<Vec3> best = extrapolated(t, 2);
+    if (history_.size() < 3) return best;
+    const ShellQuantities targets = segment_.targets(t);
+    double lowest = shell_energy(segment_.model(), targets, best).total();
+    for (size_t points = 3; points <= history_.size(); ++points) {
+      std::vector<Vec3> x = extrapolated(t, points);
+      const double energy = shell_energy(segment_.model(), targets, x).total();
+      if (energy < lowest) {
+        lowest = energy;
+        best = std::move(x);
+      }
+    }
+    return best;
+  }
+
+  //! The polynomial through the last `points` states (1: constant, 2: a
+  //! line, 3: a parabola, 4: a cubic), evaluated at t for the free vertices; fixed ones
+  //! are where the keyframes put them at t.
+  std::vector<Vec3> extrapolated(double t, size_t points) const {
+    const size_t first = history_.size() - points;
+    std::vector<double> weight(points, 1.0);  // Lagrange basis at t
+    for (size_t i = 0; i < points; ++i)
+      for (size_t j = 0; j < points; ++j)
+        if (j != i)
+          weight[i] *= (t - history_[first + j].t) / (history_[first + i].t - history_[first + j].t);
+    std::vector<Vec3> x(history_.back().x.size());
     for (size_t v = 0; v < x.size(); ++v) {
-      if (fixed_[v])
+      if (fixed_[v]) {
         x[v] = (1 - t) * source_.positions[v] + t * target_.positions[v];
-      else if (extrapolate)
-        x[v] += ratio * (now.x[v] - history_.front().x[v]);
+        continue;
+      }
+      x[v] = Vec3::Zero();
+      for (size_t i = 0; i < points; ++i) x[v] += weight[i] * history_[first + i].x[v];
     }
     pin_paths_.place(t, x);
     return x;
@@ -211,7 +246,7 @@ class Stepper {
   double length_scale_;
   FrameSolver solver_;
   std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
-  std::vector<State> history_;  //!< the last one or two solved states
+  std::vector<State> history_;  //!< the last kHistory solved states, oldest first
 };
 
 }  // namespace

@@ -18,8 +18,9 @@ struct InterpolationOptions {
   int frames = 24;       //!< N >= 2 per segment, both keyframes included
   Stiffness stiffness;   //!< lambda, mu, nu
   SolverOptions solver;  //!< per-frame iteration limits and tolerances
-  //! Start frame k from frame k-1 extrapolated along the motion from frame
-  //! k-2 (true), or from frame k-1 itself (false).
+  //! Start frame k from the polynomial through the last two to four solved
+  //! frames with the lowest energy at its targets (true), or from frame k-1
+  //! itself (false).
   bool extrapolate = true;
   //! Groups of vertices (welded numbers) that move as rigid bodies between
   //! their keyframe positions (PinPaths), with a name each for messages.

@@ -30,8 +30,16 @@ class ScopedTimer {
 };
 
 //! Conjugate-gradient iterations of a step after which the next step
-//! refactors instead of reusing the factor.
-constexpr int kRefactorAfter = 6;
+//! refactors instead of reusing the factor, and the most a step may take
+//! before it gives up and refactors. One iteration (a multiplication and two
+//! triangular solves) costs 1/18 to 1/31 of a numeric factorization from 10k
+//! to 100k vertices, so 30 iterations on a stale factor still beat a second
+//! factorization. Measured on the 100k-vertex tube bent by 180 degrees
+//! (bench/scale.sh), its first 6 of 24 frames: 1.33 factorizations a frame
+//! instead of 2.00 with the former 6 and 12; those frames start farthest off
+//! and take 12 to 24 iterations a step, later ones 3 or 4.
+constexpr int kRefactorAfter = 20;
+constexpr int kMaxConjugateGradients = 30;
 
 //! An accepted step whose actual decrease exceeds the predicted one by this
 //! factor is tried at twice, four times... its length, up to
@@ -144,7 +152,6 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
   // iteration count while costing a few triangular solves (measured on a
   // 10k-vertex tube: 1e-3 needs twice the factorizations for 0.2 fewer steps).
-  constexpr int kMaxConjugateGradients = 12;
   constexpr double kRelativeResidual = 1e-2;
   const Eigen::VectorXd b = -gradient;
   const double limit = kRelativeResidual * b.norm();

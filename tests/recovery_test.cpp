@@ -47,8 +47,10 @@ TEST(Recovery, EasyFramesNeedNoRestart) {
 TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
   // Pulling a side out by half the box in one frame, with one or two
   // iterations a solve: even 1/64 of the step does not converge from the
-  // start, so only restarts get the frame through; with one iteration every
-  // one of the 64 deepest substeps needs one.
+  // start, so only restarts get the frame through. Once a few substeps are
+  // solved, the polynomial extrapolation through them starts the next ones
+  // close enough for one iteration (with one iteration a solve: 2 of the 64
+  // deepest substeps restarted; every one of them with the line alone).
   InterpolationOptions reference;
   reference.frames = 3;
   const Interpolation expected = interpolate(unit_box(), pulled_box(), kLeftFace, reference);
@@ -61,7 +63,7 @@ TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
     RecordProperty("damped_restarts_" + std::to_string(iterations),
                    std::to_string(report.damped_restarts));
     EXPECT_GE(report.damped_restarts, 1) << iterations;
-    if (iterations == 1) EXPECT_EQ(report.damped_restarts, 64);
+    EXPECT_LE(report.damped_restarts, 64) << iterations;  // one per deepest substep at most
     EXPECT_GT(report.solves, report.damped_restarts);
     EXPECT_TRUE(report.solve.converged) << report.solve.reason;
     EXPECT_TRUE(std::isfinite(report.solve.final_energy));
