@@ -839,7 +839,9 @@ void check_ply_ascii_data(const std::string& path, const std::string& bytes, std
 //! the data of an ASCII file.
 void check_ply_header(const std::string& path) {
   const std::string bytes = read_whole_file(path);
-  if (bytes.compare(0, 3, "ply") != 0) return;  // not PLY at all: OpenMesh says so
+  // OpenMesh skips leading white space and then leaks on some headers.
+  if (bytes.compare(0, 3, "ply") != 0)
+    throw InputError(path + ": cannot read (expected a valid ply file): it does not start with 'ply'");
   // The line must be exactly "end_header": OpenMesh loops on "end_header\0...".
   std::size_t end = bytes.find("\nend_header\n");
   if (end == std::string::npos) end = bytes.find("\nend_header\r\n");
