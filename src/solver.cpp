@@ -32,12 +32,13 @@ class ScopedTimer {
 //! Conjugate-gradient iterations of a step after which the next step
 //! refactors instead of reusing the factor, and the most a step may take
 //! before it gives up and refactors. One iteration (a multiplication and two
-//! triangular solves) costs 1/18 to 1/31 of a numeric factorization from 10k
-//! to 100k vertices, so 30 iterations on a stale factor still beat a second
-//! factorization. Measured on the 100k-vertex tube bent by 180 degrees
-//! (bench/scale.sh), its first 6 of 24 frames: 1.33 factorizations a frame
-//! instead of 2.00 with the former 6 and 12; those frames start farthest off
-//! and take 12 to 24 iterations a step, later ones 3 or 4.
+//! triangular solves) costs about 1/24 of a numeric factorization at 10k
+//! vertices and 1/26 to 1/31 at 100k (bench/scale.sh), so up to 20 or 30 of
+//! them cost less than refactoring, which the step after would need anyway.
+//! Measured on the 100k-vertex tube bent by 180 degrees, its first 6 of 24
+//! frames: 1.33 factorizations a frame instead of 2.00 with the former 6 and
+//! 12; those frames start farthest off and take 12 to 24 iterations a step,
+//! later ones 3 or 4.
 constexpr int kRefactorAfter = 20;
 constexpr int kMaxConjugateGradients = 30;
 
