@@ -195,7 +195,8 @@ class Stepper {
     for (size_t points = 3; points <= history_.size(); ++points) {
       std::vector<Vec3> x = extrapolated(t, points);
       const double energy = shell_energy(segment_.model(), targets, x).total();
-      if (energy < lowest) {
+      // A finite energy beats a collapsed (non-finite) line.
+      if (energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
         lowest = energy;
         best = std::move(x);
       }
@@ -204,8 +205,8 @@ class Stepper {
   }
 
   //! The polynomial through the last `points` states (1: constant, 2: a
-  //! line, 3: a parabola, 4: a cubic), evaluated at t for the free vertices; fixed ones
-  //! are where the keyframes put them at t.
+  //! line, 3: a parabola, 4: a cubic), evaluated at t for the free
+  //! vertices; fixed ones are where the keyframes put them at t.
   std::vector<Vec3> extrapolated(double t, size_t points) const {
     const size_t first = history_.size() - points;
     std::vector<double> weight(points, 1.0);  // Lagrange basis at t
