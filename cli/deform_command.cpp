@@ -63,18 +63,6 @@ struct DeformSettings {
   bool quiet = false;
 };
 
-//! "A1,A2,...": the fixed example weights.
-std::vector<double> parse_alpha(const std::string& text) {
-  std::vector<double> alpha;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    const size_t end = std::min(text.find(',', begin), text.size());
-    alpha.push_back(parse_number("--alpha", text.substr(begin, end - begin), -1e3, 1e3));
-    begin = end + 1;
-  }
-  return alpha;
-}
-
 DeformSettings parse(const std::vector<std::string>& args, bool& help) {
   DeformSettings s;
   OptionReader reader(args);
@@ -97,7 +85,7 @@ DeformSettings parse(const std::vector<std::string>& args, bool& help) {
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
     } else if (reader.value("--alpha", text)) {
-      s.deformation.alpha = parse_alpha(text);
+      s.deformation.alpha = parse_number_list("--alpha", text, -1e3, 1e3);
     } else if (reader.value("--steps", text)) {
       s.deformation.steps = parse_integer("--steps", text, 1, kMaxMorphTargets);
     } else if (reader.value("--fps", text)) {

@@ -130,18 +130,6 @@ int parse_frames(const std::string& text, const InterpolateSettings& s) {
   }
 }
 
-//! "T0,T1,...": keyframe times in seconds.
-std::vector<double> parse_times(const std::string& text) {
-  std::vector<double> times;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    const size_t end = std::min(text.find(',', begin), text.size());
-    times.push_back(parse_number("--times", text.substr(begin, end - begin), 0, 1e6));
-    begin = end + 1;
-  }
-  return times;
-}
-
 //! Standard input and output can each carry one thing.
 void check_streams(const InterpolateSettings& s) {
   if (s.source == "-" && s.target == "-")
@@ -175,7 +163,7 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
     } else if (reader.value("--pins", text)) {
       s.pin_files.push_back(text);
     } else if (reader.value("--times", text)) {
-      s.interpolation.keyframe_times = parse_times(text);
+      s.interpolation.keyframe_times = parse_number_list("--times", text, 0, 1e6);
     } else if (reader.value("--rest", text)) {
       s.rest = text;
     } else if (reader.value("--rigid-pins", text)) {

@@ -2,6 +2,7 @@
 
 #include "errors.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -58,6 +59,18 @@ double parse_number(const std::string& option, const std::string& text, double l
     throw UsageError(message.str());
   }
   return value;
+}
+
+std::vector<double> parse_number_list(const std::string& option, const std::string& text,
+                                      double low, double high) {
+  std::vector<double> numbers;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find(',', begin), text.size());
+    numbers.push_back(parse_number(option, text.substr(begin, end - begin), low, high));
+    begin = end + 1;
+  }
+  return numbers;
 }
 
 int parse_integer(const std::string& option, const std::string& text, int low, int high) {

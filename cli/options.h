@@ -31,6 +31,9 @@ class OptionReader {
 
 //! A finite number in [low, high], else UsageError "OPTION: ...".
 double parse_number(const std::string& option, const std::string& text, double low, double high);
+//! "A,B,...": one parse_number each (an empty item is an error).
+std::vector<double> parse_number_list(const std::string& option, const std::string& text,
+                                      double low, double high);
 //! A whole number in [low, high], else UsageError "OPTION: ...".
 int parse_integer(const std::string& option, const std::string& text, int low, int high);
 
