@@ -28,6 +28,7 @@ struct LocalBlock {
   std::array<int, 4> unknown{};   //!< block column of each vertex, -1 when fixed
   std::array<SlotPair, 10> pairs{};
   int pair_count = 0;
+  bool edge = false;  //!< an edge-length block (vertices i, j)
 };
 
 //! A volume block: touches every vertex of its component.
@@ -48,6 +49,24 @@ struct Gather {
   std::vector<int> start;  //!< destination d's are entries[start[d] .. start[d+1])
   std::vector<Contribution> entries;
 };
+
+// The part of an edge block's r d2r/dx2 that is positive semidefinite, as its
+// coefficient c: for r = w (l - l*), d2r/dx_i2 = w (I - n n^T) / l (n the
+// unit edge vector, the same block with the other sign across the edge), so
+// r d2r = w^2 (l - l*) / l (I - n n^T). It is positive where the edge is
+// stretched and is then kept; a compressed edge's (negative: it softens the
+// shell towards buckling) is left out, so the matrix stays J^T J plus a
+// positive semidefinite part and Cholesky needs no safeguard. The wedge
+// blocks' second-order terms are left out too. `jacobian` is either vertex's
+// row, w n (j) or -w n (i), `of_j` which one.
+double edge_curvature(const Vec3& xi, const Vec3& xj, double residual, const double* jacobian,
+                      bool of_j) {
+  const Vec3 d = xj - xi;
+  const double l = d.norm();
+  const double w = (of_j ? 1.0 : -1.0) * Eigen::Map<const Vec3>(jacobian).dot(d) / l;
+  const double c = residual * w / l;
+  return std::isfinite(c) && c > 0 ? c : 0.0;
+}
 
 }  // namespace
 
@@ -73,6 +92,10 @@ struct ShellLinearization::Impl {
   std::vector<double> residuals;  //!< per local block, from the last evaluation
   std::vector<double> jacobians;  //!< 12 per local block
   std::vector<char> evaluated;    //!< per local block: Evaluate succeeded
+  //! Per local block: the coefficient c of its second-order term
+  //! c (I - n n^T) (edge_curvature), 0 for wedges and compressed edges.
+  std::vector<double> curvature;
+  bool second_order = false;             //!< add the curvature terms to J^T J
   std::vector<double> volume_residuals;  //!< per volume block, from the last evaluation
 
   //! J_alpha: column i is dr/dalpha_i = -w delta_i, per local block
@@ -107,12 +130,14 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
         LocalBlock block;
         block.cost.reset(cost);
         block.size = static_cast<int>(vertices.size());
+        block.edge = kind == BlockKind::edge;
         std::copy(vertices.begin(), vertices.end(), block.vertices.begin());
         local.push_back(std::move(block));
       });
   for (LocalBlock& block : local)
     for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
   residuals.resize(local.size());
+  curvature.assign(local.size(), 0.0);
   jacobians.resize(12 * local.size());
   evaluated.resize(local.size());
   volume_residuals.assign(volumes.size(), 0.0);
@@ -260,6 +285,10 @@ bool ShellLinearization::Impl::evaluate_blocks(const std::vector<Vec3>& x, bool 
       }
       evaluated[b] = block.cost->Evaluate(parameters, &residuals[b],
                                           with_jacobians ? jacobian_slots : nullptr);
+      if (with_jacobians && block.edge && (block.unknown[0] >= 0 || block.unknown[1] >= 0))
+        curvature[b] =
+            edge_curvature(x[block.vertices[0]], x[block.vertices[1]], residuals[b],
+                           block.unknown[1] >= 0 ? jacobian + 3 : jacobian, block.unknown[1] >= 0);
     }
   });
   return std::all_of(evaluated.begin(), evaluated.end(), [](char ok) { return ok != 0; });
@@ -321,6 +350,19 @@ void ShellLinearization::Impl::assemble_hessian(double* values) const {
           const int last_row = on_diagonal ? c : 2;
           for (int r = 0; r <= last_row; ++r) column[r] += jr[r] * jc[c];
         }
+        const double k = second_order ? curvature[contribution.block] : 0.0;
+        if (k == 0) continue;
+        // k (I - n n^T) on a vertex's own block, -k (I - n n^T) across the
+        // edge; n is along either vertex's Jacobian row (+-w n).
+        const double sign = pair.row == pair.col ? k : -k;
+        const double* n = block.unknown[1] >= 0 ? jacobian + 3 : jacobian;
+        const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+        for (int c = 0; c < 3; ++c) {
+          double* column = values + column_start[3 * b + c] + 3 * pair.rank;
+          const int last_row = on_diagonal ? c : 2;
+          for (int r = 0; r <= last_row; ++r)
+            column[r] += sign * ((r == c ? 1.0 : 0.0) - n[r] * n[c] / nn);
+        }
       }
     }
   });
@@ -356,6 +398,8 @@ int ShellLinearization::volume_count() const { return static_cast<int>(impl_->vo
 const std::vector<int>& ShellLinearization::column_start() const { return impl_->column_start; }
 const std::vector<int>& ShellLinearization::row_index() const { return impl_->row_index; }
 const std::vector<int>& ShellLinearization::diagonal() const { return impl_->diagonal; }
+
+void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
 
 void ShellLinearization::set_targets(const ShellQuantities& q) { copy_in_place(q, impl_->targets); }
 

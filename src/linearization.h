@@ -1,6 +1,7 @@
 // The shell energy's residual blocks (Ceres cost functions) and their
 // linearization, assembled straight into a fixed sparsity pattern: the upper
-// triangle of J^T J of the edge and wedge blocks, the gradient J^T r, and one
+// triangle of J^T J of the edge and wedge blocks (optionally with the
+// stretched edges' second-order terms), the gradient J^T r, and one
 // dense column of J^T per closed component's volume block (which touches
 // every vertex of it and so stays out of the sparse matrix).
 #pragma once
@@ -40,6 +41,11 @@ class ShellLinearization {
   const std::vector<int>& row_index() const;
   //! Index of each diagonal entry in the pattern's values.
   const std::vector<int>& diagonal() const;
+
+  //! With `on`, linearize() adds to J^T J the positive semidefinite part of
+  //! the edge blocks' second-order terms, r d2r/dx2 of the stretched edges;
+  //! off (Gauss-Newton) at first.
+  void set_second_order(bool on);
 
   //! The targets every block compares against from now on.
   void set_targets(const ShellQuantities& targets);

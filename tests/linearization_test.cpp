@@ -1,7 +1,8 @@
 // The linearization's parts that involve the example weights against
 // central differences: J_alpha^T r is dE/dalpha, J_x^T J_alpha the change of
 // J_x^T r with alpha (J_x does not depend on alpha), J_alpha^T J_alpha the
-// change of J_alpha^T r.
+// change of J_alpha^T r. And the matrix with the edges' second-order terms
+// against central differences of the gradient.
 
 #include "linearization.h"
 #include "test_meshes.h"
@@ -69,6 +70,95 @@ TEST(Linearization, ExampleWeightTermsMatchCentralDifferences) {
     EXPECT_LT((linearization.weight_gram().col(i) - dgram).norm(),
               1e-6 * std::max(1.0, dgram.norm()))
         << i;
+  }
+}
+
+// A flat 3 x 3 grid of vertices (open: no volume block), 8 triangles.
+TriangleMesh flat_grid() {
+  TriangleMesh mesh;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) mesh.positions.emplace_back(i, j, 0.0);
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int a = 3 * j + i;
+      mesh.triangles.push_back({a, a + 1, a + 4});
+      mesh.triangles.push_back({a, a + 4, a + 3});
+    }
+  return mesh;
+}
+
+// The assembled matrix (upper triangle, compressed columns) times p.
+Eigen::VectorXd multiply_upper(const ShellLinearization& linearization,
+                               const std::vector<double>& values, const Eigen::VectorXd& p) {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(p.size());
+  const std::vector<int>& start = linearization.column_start();
+  const std::vector<int>& rows = linearization.row_index();
+  for (int c = 0; c < linearization.unknowns(); ++c)
+    for (int e = start[c]; e < start[c + 1]; ++e) {
+      const int r = rows[e];
+      y[r] += values[e] * p[c];
+      if (r != c) y[c] += values[e] * p[r];
+    }
+  return y;
+}
+
+// Stretching only (no bending, no volume), so the energy's Hessian is J^T J
+// plus the edges' r d2r: with every edge stretched it is the assembled matrix
+// exactly; with every edge compressed the terms are left out, so the matrix
+// is J^T J whether they are on or not.
+TEST(Linearization, SecondOrderTermsOfStretchedEdgesMatchTheHessian) {
+  const TriangleMesh rest = flat_grid();
+  Stiffness stiffness;
+  stiffness.bend = 0;
+  const ShellModel model(rest, {&rest}, stiffness);
+  std::vector<bool> fixed(rest.vertex_count(), false);
+  fixed[0] = fixed[8] = true;
+  ShellLinearization linearization(model, fixed, 2);
+  linearization.set_targets(model.targets({0.0}));
+  std::vector<double> values(linearization.row_index().size());
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd volume_rows;
+  Eigen::VectorXd p(linearization.unknowns());
+  for (int i = 0; i < p.size(); ++i) p[i] = std::sin(1.0 + 3.0 * i);
+
+  auto moved = [&](const std::vector<Vec3>& x, double h) {
+    std::vector<Vec3> y = x;
+    for (size_t v = 0; v < y.size(); ++v) {
+      const int u = linearization.unknown_of(static_cast<int>(v));
+      if (u >= 0) y[v] += h * p.segment<3>(u);
+    }
+    return y;
+  };
+  auto gradient_at = [&](const std::vector<Vec3>& x) {
+    std::vector<double> scratch(values.size());
+    Eigen::VectorXd g;
+    linearization.linearize(x, scratch.data(), g, volume_rows);
+    return g;
+  };
+  auto matrix_times_p = [&](const std::vector<Vec3>& x, bool second_order) {
+    linearization.set_second_order(second_order);
+    linearization.linearize(x, values.data(), gradient, volume_rows);
+    linearization.set_second_order(false);
+    return multiply_upper(linearization, values, p);
+  };
+
+  for (const double scale : {1.3, 0.8}) {
+    std::vector<Vec3> x = rest.positions;
+    for (size_t v = 0; v < x.size(); ++v)
+      x[v] = scale * x[v] + 0.02 * Vec3(std::sin(2.0 * v), std::cos(1.0 + v), std::sin(0.7 * v));
+    const double h = 1e-6;
+    const Eigen::VectorXd hessian_p =
+        (gradient_at(moved(x, h)) - gradient_at(moved(x, -h))) / (2 * h);
+    const Eigen::VectorXd gauss_newton = matrix_times_p(x, false);
+    const Eigen::VectorXd with_terms = matrix_times_p(x, true);
+    const double tolerance = 1e-6 * hessian_p.norm();
+    if (scale > 1) {
+      EXPECT_LT((with_terms - hessian_p).norm(), tolerance);
+      EXPECT_GT((gauss_newton - hessian_p).norm(), 1e3 * tolerance);  // the terms matter here
+    } else {
+      EXPECT_EQ(with_terms, gauss_newton);
+      EXPECT_GT((gauss_newton - hessian_p).norm(), 1e3 * tolerance);
+    }
   }
 }
 
