@@ -61,6 +61,8 @@ const char* const kHelp =
     "%s"
     "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
     "                     needs more is solved in substeps from the previous one\n"
+    "  --continuations C  times a solve still lowering the energy at K iterations\n"
+    "                     goes on for K more before the frame is split (default 3)\n"
     "  --ease CURVE       timing: linear (default), in, out, in-out, or a CSS cubic\n"
     "                     Bezier x1,y1,x2,y2; maps frame k/(N-1) to the time t\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"
@@ -175,6 +177,8 @@ InterpolateSettings parse(const std::vector<std::string>& args, bool& help) {
       s.fps = parse_number("--fps", text, 1e-3, 1e4);
     } else if (reader.value("--ease", text)) {
       s.interpolation.timing = Easing::parse(text);
+    } else if (reader.value("--continuations", text)) {
+      s.interpolation.continuations = parse_integer("--continuations", text, 0, 1000);
     } else if (reader.flag("--no-extrapolate")) {
       s.interpolation.extrapolate = false;
     } else if (reader.flag("--verbose", "-v")) {

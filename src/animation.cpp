@@ -130,12 +130,29 @@ class Stepper {
   };
 
   //! One solve at t from the current state, extrapolated; keeps the result
-  //! if it converged.
+  //! if it converged. A solve that reaches the iteration limit while still
+  //! lowering the energy goes on from where it stopped, up to
+  //! options_.continuations times, before the step is split: halving the
+  //! step does not make a slowly converging solve (large residuals, a shell
+  //! buckling) any faster. Measured on the squashed sphere of bench/scale.sh
+  //! at 2,562 vertices, 24 frames: 72 s in all with 3 continuations, and not
+  //! done after 300 s with none (substeps down to 1/64 in most frames).
   bool attempt(double t, FrameReport& report) {
     std::vector<Vec3> x = first_guess(t, options_.extrapolate);
-    if (!solve(solver_, t, x, report).converged) return false;
+    FrameResult r = solve(solver_, t, x, report);
+    for (int k = 0; k < options_.continuations && !r.converged && progressing(r); ++k) {
+      r = solver_.solve(segment_.targets(t), x);
+      add_solve(report.solve, r, false);
+      ++report.continuations;
+    }
+    if (!r.converged) return false;
     keep(t, std::move(x));
     return true;
+  }
+
+  //! Stopped by the iteration limit, with the energy lower than it started.
+  bool progressing(const FrameResult& r) const {
+    return r.iterations >= options_.solver.max_iterations && r.final_energy < r.initial_energy;
   }
 
   //! The damped restart: the same substep again from the last good state as

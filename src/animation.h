@@ -22,6 +22,10 @@ struct InterpolationOptions {
   //! frames with the lowest energy at its targets (true), or from frame k-1
   //! itself (false).
   bool extrapolate = true;
+  //! A solve that reaches the iteration limit while still lowering the
+  //! energy goes on from where it stopped up to this many times before the
+  //! step is split into substeps (0: split at once).
+  int continuations = 3;
   //! Groups of vertices (welded numbers) that move as rigid bodies between
   //! their keyframe positions (PinPaths), with a name each for messages.
   std::vector<std::vector<int>> rigid_pin_groups;
@@ -41,12 +45,15 @@ struct InterpolationOptions {
 struct FrameReport {
   int frame = 0;
   double t = 0;
-  FrameResult solve;   //!< iterations, energies, convergence, summed over solves
-  int segment = 0;     //!< 0 for the first pair of keyframes, and so on
-  int solves = 0;      //!< 1, or more when the step from the previous frame was split
+  FrameResult solve;  //!< iterations, energies, convergence, summed over solves
+  int segment = 0;    //!< 0 for the first pair of keyframes, and so on
+  int solves = 0;     //!< 1, or more when the step from the previous frame was split
   //! Substeps that failed at the deepest split and were solved again from
   //! the last good state with heavy damping (each also counts in `solves`).
   int damped_restarts = 0;
+  //! Solves that went on from where one stopped at --max-iterations, still
+  //! lowering the energy (not counted in `solves`).
+  int continuations = 0;
   double seconds = 0;  //!< wall time of the solve
 };
 

@@ -156,8 +156,8 @@ namespace {
 
 TEST(Animation, LargeStepsAreSolvedInSubsteps) {
   // Straight to 90 degrees of a 180-degree bend in one frame: too far for one
-  // solve of 15 iterations from the straight tube (it takes about 24), fine in
-  // halves.
+  // solve of 15 iterations, without continuations, from the straight tube
+  // (it takes about 24), fine in halves.
   const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
   const MeshFile bent = load_keyframe(kSamples + "/tube_bent180.obj", &straight);
   const MeshFile exact = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
@@ -165,6 +165,7 @@ TEST(Animation, LargeStepsAreSolvedInSubsteps) {
   InterpolationOptions options;
   options.frames = 3;
   options.solver.max_iterations = 15;
+  options.continuations = 0;
   const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
   ASSERT_EQ(result.reports.size(), 1u);
   EXPECT_GT(result.reports[0].solves, 1);

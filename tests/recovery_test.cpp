@@ -46,7 +46,8 @@ TEST(Recovery, EasyFramesNeedNoRestart) {
 
 TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
   // Pulling a side out by half the box in one frame, with one or two
-  // iterations a solve: even 1/64 of the step does not converge from the
+  // iterations a solve and no continuations: even 1/64 of the step does not
+  // converge from the
   // start, so only restarts get the frame through. Once a few substeps are
   // solved, the polynomial extrapolation through them starts the next ones
   // close enough for one iteration (with one iteration a solve: 2 of the 64
@@ -57,6 +58,7 @@ TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
   for (const int iterations : {2, 1}) {
     InterpolationOptions options = reference;
     options.solver.max_iterations = iterations;
+    options.continuations = 0;
     const Interpolation result = interpolate(unit_box(), pulled_box(), kLeftFace, options);
     ASSERT_EQ(result.reports.size(), 1u);
     const FrameReport& report = result.reports[0];
@@ -71,6 +73,32 @@ TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
     // The same minimum as with the default iteration limit.
     EXPECT_LT(largest_distance(result.frames[1], expected.frames[1]), 1e-5) << iterations;
   }
+}
+
+TEST(Recovery, ContinuationsFinishWhatTheIterationLimitCut) {
+  // The same frame with one iteration a solve: each solve lowers the energy,
+  // so it goes on instead of splitting, and converges in 3 continuations.
+  InterpolationOptions reference;
+  reference.frames = 3;
+  const Interpolation expected = interpolate(unit_box(), pulled_box(), kLeftFace, reference);
+  InterpolationOptions options = reference;
+  options.solver.max_iterations = 1;
+  const Interpolation result = interpolate(unit_box(), pulled_box(), kLeftFace, options);
+  ASSERT_EQ(result.reports.size(), 1u);
+  const FrameReport& report = result.reports[0];
+  EXPECT_EQ(report.solves, 1);
+  EXPECT_GE(report.continuations, 1);
+  EXPECT_LE(report.continuations, options.continuations);
+  EXPECT_EQ(report.solve.iterations, 1 + report.continuations);
+  EXPECT_EQ(report.damped_restarts, 0);
+  EXPECT_TRUE(report.solve.converged) << report.solve.reason;
+  EXPECT_LT(largest_distance(result.frames[1], expected.frames[1]), 1e-5);
+
+  // With fewer continuations than it needs, the frame is split instead.
+  options.continuations = report.continuations - 1;
+  const Interpolation split = interpolate(unit_box(), pulled_box(), kLeftFace, options);
+  EXPECT_GT(split.reports[0].solves, 1);
+  EXPECT_TRUE(split.reports[0].solve.converged) << split.reports[0].solve.reason;
 }
 
 TEST(Recovery, FailedRecoveryNamesTheFrameAndTheReason) {

@@ -46,7 +46,7 @@ for spelling in --help -h; do
   expect_usage_text "shellmorph interpolate $spelling" \
     '^usage: shellmorph interpolate SOURCE TARGET \[KEYFRAME\.\.\.\] -o OUT\.\{gltf,glb\}' \
     '--pins FILE' '--frames N +frames including both keyframes, 2 to 257' '--fps F' \
-    '--stretch L' '--bend M' '--volume N' '--max-iterations K' '--no-extrapolate' \
+    '--stretch L' '--bend M' '--volume N' '--max-iterations K' '--continuations C' '--no-extrapolate' \
     '-v, --verbose' 'exit codes: 0 success, 1 usage, 2 bad input, 3 solver failure, 4 cannot write' \
     -- "$SHELLMORPH" interpolate "$spelling"
 done

@@ -193,6 +193,8 @@ expect_rejected 1 "--stretch: 0 is out of range" -- "$BOX" "$PULLED" --stretch 0
 expect_rejected 1 "--bend: -1 is out of range" -- "$BOX" "$PULLED" --bend -1
 expect_rejected 1 "--volume: 'x' is not a number" -- "$BOX" "$PULLED" --volume x
 expect_rejected 1 "--max-iterations: 0 is out of range" -- "$BOX" "$PULLED" --max-iterations 0
+expect_rejected 1 "--continuations: -1 is out of range" -- "$BOX" "$PULLED" --continuations -1
+expect_rejected 1 "--continuations" -- "$BOX" "$PULLED" --continuations 1.5
 # A third keyframe that does not match is bad input (more keyframes are a sequence).
 expect_rejected 2 "tube.obj" "vertices" -- "$BOX" "$PULLED" "$SAMPLES/tube.obj"
 expect_rejected 1 "got 1 files" -- "$BOX"
