@@ -138,10 +138,11 @@ class Stepper {
   //! at 2,562 vertices, 24 frames: 72 s in all with 3 continuations, and not
   //! done after 300 s with none (substeps down to 1/64 in most frames).
   bool attempt(double t, FrameReport& report) {
-    std::vector<Vec3> x = first_guess(t, options_.extrapolate);
-    FrameResult r = solve(solver_, t, x, report);
+    const ShellQuantities targets = segment_.targets(t);
+    std::vector<Vec3> x = first_guess(t, targets, options_.extrapolate);
+    FrameResult r = solve(solver_, t, targets, x, report);
     for (int k = 0; k < options_.continuations && !r.converged && progressing(r); ++k) {
-      r = solver_.solve(segment_.targets(t), x);
+      r = solver_.solve(targets, x);
       add_solve(report.solve, r, false);
       ++report.continuations;
     }
@@ -170,18 +171,21 @@ class Stepper {
                                                      damped);
     }
     const std::string first_reason = report.solve.reason;
-    std::vector<Vec3> x = first_guess(t, false);
+    const ShellQuantities targets = segment_.targets(t);
+    std::vector<Vec3> x = first_guess(t, targets, false);
     ++report.damped_restarts;
-    if (!std::isfinite(solve(*damped_solver_, t, x, report).final_energy))
+    if (!std::isfinite(solve(*damped_solver_, t, targets, x, report).final_energy))
       throw SolverError(describe_failure(report, t, first_reason));
     keep(t, std::move(x));
   }
 
-  //! Solves at t from x, which holds the result on return (never a
-  //! non-finite position), and adds the solve to the frame's report.
-  FrameResult solve(FrameSolver& solver, double t, std::vector<Vec3>& x, FrameReport& report) {
+  //! Solves at t (its targets given) from x, which holds the result on
+  //! return (never a non-finite position), and adds the solve to the
+  //! frame's report.
+  FrameResult solve(FrameSolver& solver, double t, const ShellQuantities& targets,
+                    std::vector<Vec3>& x, FrameReport& report) {
     placement_.place(t, x);
-    const FrameResult r = solver.solve(segment_.targets(t), x);
+    const FrameResult r = solver.solve(targets, x);
     add_solve(report.solve, r, report.solves == 0);
     ++report.solves;
     return r;
@@ -203,11 +207,10 @@ class Stepper {
   //! Measured on the 100k-vertex tube bent by 180 degrees, 24 frames: the
   //! first guesses' energies are about 0.002 instead of 6.3 with the line
   //! alone (converged: 5e-4 to 8e-4).
-  std::vector<Vec3> first_guess(double t, bool extrapolate) const {
+  std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) const {
     if (!extrapolate || history_.size() < 2) return extrapolated(t, 1);
     std::vector<Vec3> best = extrapolated(t, 2);
     if (history_.size() < 3) return best;
-    const ShellQuantities targets = segment_.targets(t);
     double lowest = shell_energy(segment_.model(), targets, best).total();
     for (size_t points = 3; points <= history_.size(); ++points) {
       std::vector<Vec3> x = extrapolated(t, points);
