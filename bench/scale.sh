@@ -128,6 +128,8 @@ note "bench/scale.sh $rows, $(date -u '+%Y-%m-%d %H:%M UTC'), load: $(uptime | s
 if [ "$rows" != large ]; then
   tube tube1k 50 20 24
   tube tube10k 160 64 24
+  python3 "$here/make_sphere.py" 4 "$work/sphere2k-0.obj" "$work/sphere2k-1.obj"
+  row sphere2k 2562 "$work/sphere2k-0.obj" "$work/sphere2k-1.obj" "" 24
   python3 "$here/make_sphere.py" 5 "$work/sphere-0.obj" "$work/sphere-1.obj"
   row sphere10k 10242 "$work/sphere-0.obj" "$work/sphere-1.obj" "" 24
   if [ -d "$data" ]; then
