@@ -49,6 +49,8 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
                                            field("segment", r.segment),
                                            field("t", r.t),
                                            field("solves", r.solves),
+                                           field("continuations", r.continuations),
+                                           field("damped_restarts", r.damped_restarts),
                                            field("iterations", r.solve.iterations),
                                            field("factorizations", r.solve.factorizations),
                                            field("stretch", e.stretch),
@@ -68,6 +70,8 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
   iterations_ += r.solve.iterations;
   factorizations_ += r.solve.factorizations;
   solves_ += r.solves;
+  continuations_ += r.continuations;
+  damped_restarts_ += r.damped_restarts;
   solve_seconds_ += r.seconds;
   max_edge_error_ = std::max(max_edge_error_, q.edge_length_error);
   max_dihedral_error_ = std::max(max_dihedral_error_, q.dihedral_error);
@@ -77,7 +81,9 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
 void FrameLog::write_summary(int frames, double seconds) {
   write_line(std::string("{\"type\":\"summary\",") + field("frames", frames) + "," +
              field("solved_frames", solved_) + "," + field("converged_frames", converged_) + "," +
-             field("solves", solves_) + "," + field("iterations", iterations_) + "," +
+             field("solves", solves_) + "," + field("continuations", continuations_) + "," +
+             field("damped_restarts", damped_restarts_) + "," + field("iterations", iterations_) +
+             "," +
              field("factorizations", factorizations_) + "," +
              field("max_edge_length_error", max_edge_error_) + "," +
              field("max_dihedral_error", max_dihedral_error_) + "," +

@@ -289,10 +289,10 @@ void report_frame(const FrameReport& report, int frames, bool verbose, bool quie
   if (verbose) {
     std::fprintf(
         stderr,
-        "frame %d/%d t=%.4f solves=%d iterations=%d factorizations=%d (%.3fs) cg=%d (%.3fs) "
-        "evaluation %.3fs energy=%.6g -> %.6g %.3fs\n",
-        report.frame, frames - 1, report.t, report.solves, report.solve.iterations,
-        report.solve.factorizations, report.solve.factorization_seconds,
+        "frame %d/%d t=%.4f solves=%d continuations=%d iterations=%d factorizations=%d (%.3fs) "
+        "cg=%d (%.3fs) evaluation %.3fs energy=%.6g -> %.6g %.3fs\n",
+        report.frame, frames - 1, report.t, report.solves, report.continuations,
+        report.solve.iterations, report.solve.factorizations, report.solve.factorization_seconds,
         report.solve.preconditioned_iterations, report.solve.solve_seconds,
         report.solve.evaluation_seconds, report.solve.initial_energy, report.solve.final_energy,
         report.seconds);

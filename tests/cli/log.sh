@@ -24,10 +24,11 @@ check_log() {
   python3 - "$1" "$PROJECT/man/shellmorph.1" <<'PY'
 import json, re, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
-frame_keys = ["type", "frame", "segment", "t", "solves", "iterations", "factorizations", "stretch", "bend",
+frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts", "iterations", "factorizations", "stretch", "bend",
               "volume", "energy", "edge_length_error", "dihedral_error", "volume_error", "seconds",
               "converged"]
-summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "iterations",
+summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "continuations",
+                "damped_restarts", "iterations",
                 "factorizations", "max_edge_length_error", "max_dihedral_error",
                 "max_volume_error", "solve_seconds", "seconds", "converged"]
 frames = [l for l in lines if l["type"] == "frame"]
@@ -39,6 +40,8 @@ for f in frames:
 s = lines[-1]
 assert list(s) == summary_keys, list(s)
 assert s["solved_frames"] == len(frames) and s["iterations"] == sum(f["iterations"] for f in frames)
+for key in ("solves", "continuations", "damped_restarts"):
+    assert s[key] == sum(f[key] for f in frames), key
 manual = open(sys.argv[2]).read()
 section = manual[manual.index(".SH LOG FORMAT"):]
 section = section[:section.index("\n.SH", 1)]
