@@ -200,19 +200,26 @@ class Stepper {
   //! The first guess at t: the last state with the fixed vertices where
   //! they belong at t, moved on along the motion of the states before it
   //! if `extrapolate`: by the polynomial through the last two, three or
-  //! four states, whichever starts lowest in energy. A turning part moves on
-  //! a circle, which the line through two states leaves by O(step^2) and the
-  //! cubic through four by O(step^4); the energy picks the line where the
-  //! motion is not smooth (after a substep, across a keyframe boundary).
-  //! Measured on the 100k-vertex tube bent by 180 degrees, 24 frames: the
-  //! first guesses' energies are about 0.002 instead of 6.3 with the line
-  //! alone (converged: 5e-4 to 8e-4).
+  //! four states, or not at all, whichever starts lowest in energy. A
+  //! turning part moves on a circle, which the line through two states
+  //! leaves by O(step^2) and the cubic through four by O(step^4); the energy
+  //! picks the line, or the last state as it is, where the motion is not
+  //! smooth (after a substep, across a keyframe boundary, after a shell
+  //! buckled). Measured on the 100k-vertex tube bent by 180 degrees, 24
+  //! frames: the first guesses' energies are about 0.002 instead of 6.3 with
+  //! the line alone (converged: 5e-4 to 8e-4). The squashed sphere of
+  //! bench/scale.sh buckles between frames 1 and 2 (its energy drops), and
+  //! at 10,242 vertices the best polynomial then started frames 3 to 5 at
+  //! energies of 57, 9 and 6 (converged: 0.03). Taking the last state where
+  //! it starts lower saves 9 % of the iterations at 2,562 vertices (121 to
+  //! 110 a frame); the finger, elephant, camel and 10k tube rows take as
+  //! many iterations as before.
   std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) const {
     if (!extrapolate || history_.size() < 2) return extrapolated(t, 1);
     std::vector<Vec3> best = extrapolated(t, 2);
-    if (history_.size() < 3) return best;
     double lowest = shell_energy(segment_.model(), targets, best).total();
-    for (size_t points = 3; points <= history_.size(); ++points) {
+    for (size_t points : {size_t{1}, size_t{3}, size_t{4}}) {
+      if (points > history_.size()) break;
       std::vector<Vec3> x = extrapolated(t, points);
       const double energy = shell_energy(segment_.model(), targets, x).total();
       // A finite energy beats a collapsed (non-finite) line.
