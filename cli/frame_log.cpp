@@ -83,8 +83,7 @@ void FrameLog::write_summary(int frames, double seconds) {
              field("solved_frames", solved_) + "," + field("converged_frames", converged_) + "," +
              field("solves", solves_) + "," + field("continuations", continuations_) + "," +
              field("damped_restarts", damped_restarts_) + "," + field("iterations", iterations_) +
-             "," +
-             field("factorizations", factorizations_) + "," +
+             "," + field("factorizations", factorizations_) + "," +
              field("max_edge_length_error", max_edge_error_) + "," +
              field("max_dihedral_error", max_dihedral_error_) + "," +
              field("max_volume_error", max_volume_error_) + "," +

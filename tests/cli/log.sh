@@ -24,13 +24,12 @@ check_log() {
   python3 - "$1" "$PROJECT/man/shellmorph.1" <<'PY'
 import json, re, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
-frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts", "iterations", "factorizations", "stretch", "bend",
-              "volume", "energy", "edge_length_error", "dihedral_error", "volume_error", "seconds",
-              "converged"]
+frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts",
+              "iterations", "factorizations", "stretch", "bend", "volume", "energy",
+              "edge_length_error", "dihedral_error", "volume_error", "seconds", "converged"]
 summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "continuations",
-                "damped_restarts", "iterations",
-                "factorizations", "max_edge_length_error", "max_dihedral_error",
-                "max_volume_error", "solve_seconds", "seconds", "converged"]
+                "damped_restarts", "iterations", "factorizations", "max_edge_length_error",
+                "max_dihedral_error", "max_volume_error", "solve_seconds", "seconds", "converged"]
 frames = [l for l in lines if l["type"] == "frame"]
 assert [f["frame"] for f in frames] == list(range(1, len(frames) + 1)), "frames out of order"
 for f in frames:
