@@ -93,7 +93,8 @@ struct ShellLinearization::Impl {
   std::vector<double> jacobians;  //!< 12 per local block
   std::vector<char> evaluated;    //!< per local block: Evaluate succeeded
   //! Per local block: the coefficient c of its second-order term
-  //! c (I - n n^T) (edge_curvature), 0 for wedges and compressed edges.
+  //! c (I - n n^T) (edge_curvature), 0 for wedges and compressed edges;
+  //! computed only while second_order is on.
   std::vector<double> curvature;
   bool second_order = false;             //!< add the curvature terms to J^T J
   std::vector<double> volume_residuals;  //!< per volume block, from the last evaluation
@@ -285,7 +286,8 @@ bool ShellLinearization::Impl::evaluate_blocks(const std::vector<Vec3>& x, bool 
       }
       evaluated[b] = block.cost->Evaluate(parameters, &residuals[b],
                                           with_jacobians ? jacobian_slots : nullptr);
-      if (with_jacobians && block.edge && (block.unknown[0] >= 0 || block.unknown[1] >= 0))
+      if (with_jacobians && second_order && block.edge &&
+          (block.unknown[0] >= 0 || block.unknown[1] >= 0))
         curvature[b] =
             edge_curvature(x[block.vertices[0]], x[block.vertices[1]], residuals[b],
                            block.unknown[1] >= 0 ? jacobian + 3 : jacobian, block.unknown[1] >= 0);
@@ -400,6 +402,7 @@ const std::vector<int>& ShellLinearization::row_index() const { return impl_->ro
 const std::vector<int>& ShellLinearization::diagonal() const { return impl_->diagonal; }
 
 void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
+bool ShellLinearization::second_order() const { return impl_->second_order; }
 
 void ShellLinearization::set_targets(const ShellQuantities& q) { copy_in_place(q, impl_->targets); }
 

@@ -46,6 +46,7 @@ class ShellLinearization {
   //! the edge blocks' second-order terms, r d2r/dx2 of the stretched edges;
   //! off (Gauss-Newton) at first.
   void set_second_order(bool on);
+  bool second_order() const;
 
   //! The targets every block compares against from now on.
   void set_targets(const ShellQuantities& targets);

@@ -83,15 +83,6 @@ struct FrameSolver::Impl {
   Eigen::MatrixXd volume_rows;               //!< one column of J^T per volume block
   WeightLinearization weights;               //!< with alpha unknown: J_x^T J_alpha, J_alpha^T r
   Eigen::VectorXd weight_damping_scale;      //!< D for alpha: the floored diagonal of J_alpha^T J_alpha
-  //! Whether the matrix has the stretched edges' second-order terms: off
-  //! (Gauss-Newton) until a step is first rejected, then on for good (a
-  //! solver serves one pair of keyframes). Measured on the camel twisted by
-  //! 90 degrees (9,770 vertices, 24 frames): 22.2 iterations and 2.73
-  //! factorizations a frame with Gauss-Newton, 6.5 and 1.09 this way, the
-  //! same errors. With the terms on from the start, the small-residual rows
-  //! of bench/scale.sh take 0.2 to 0.3 more iterations a frame (tube 10k 2.68
-  //! instead of 2.32; elephant 1.64 instead of 1.36).
-  bool second_order = false;
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -396,10 +387,15 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       }
       // Gauss-Newton's model was wrong here: the residuals are large
       // enough that their second derivatives matter. From now on, in every
-      // solve of this solver, the stretched edges' are in the matrix; the
-      // step is tried again with the new one.
-      if (!second_order) {
-        second_order = true;
+      // solve of this solver (it serves one pair of keyframes), the
+      // stretched edges' are in the matrix; the step is tried again with the
+      // new one. Measured on the camel twisted by 90 degrees (9,770
+      // vertices, 24 frames): 22.2 iterations and 2.73 factorizations a
+      // frame with Gauss-Newton, 6.5 and 1.09 this way, the same errors.
+      // With the terms on from the start, the small-residual rows of
+      // bench/scale.sh take 0.2 to 0.3 more iterations a frame (tube 10k
+      // 2.68 instead of 2.32; elephant 1.64 instead of 1.36).
+      if (!linearization.second_order()) {
         linearization.set_second_order(true);
         if (alpha) linearization.set_targets(model.targets(*alpha));
         timed_evaluate(positions, true);
