@@ -110,12 +110,11 @@ DeformSettings parse(const std::vector<std::string>& args, bool& help) {
     throw UsageError("-o -: deform writes its report to standard output (expected a file)");
   const std::string format = mesh_format_of(s.output);
   if (s.deformation.steps > 1 && format != "gltf" && format != "glb")
-    throw UsageError("--steps " + std::to_string(s.deformation.steps) +
-                     " writes an animation: " + s.output +
-                     " must be .gltf or .glb (or leave out --steps)");
+    throw UsageError("--steps " + std::to_string(s.deformation.steps) + " writes an animation: " +
+                     s.output + " must be .gltf or .glb (or leave out --steps)");
   if (!s.deformation.alpha.empty() && s.deformation.alpha.size() != s.examples.size())
-    throw UsageError("--alpha: " + std::to_string(s.deformation.alpha.size()) +
-                     " weights for " + std::to_string(s.examples.size()) +
+    throw UsageError("--alpha: " + std::to_string(s.deformation.alpha.size()) + " weights for " +
+                     std::to_string(s.examples.size()) +
                      " --example files (expected one per example)");
   return s;
 }

@@ -246,12 +246,12 @@ void report_substeps(const std::vector<FrameReport>& reports) {
     restarts += r.damped_restarts;
   }
   if (split.empty()) return;
-  const std::string restarted_in =
-      restarts == 0 ? ""
-                    : "; " + std::to_string(restarts) + " damped " +
-                          (restarts == 1 ? "restart" : "restarts") + " in " +
-                          (restarted.size() == 1 ? "frame " : "frames ") +
-                          format_frame_list(restarted);
+  const std::string restarted_in = restarts == 0
+                                       ? ""
+                                       : "; " + std::to_string(restarts) + " damped " +
+                                             (restarts == 1 ? "restart" : "restarts") + " in " +
+                                             (restarted.size() == 1 ? "frame " : "frames ") +
+                                             format_frame_list(restarted);
   std::fprintf(stderr,
                "note: %s %s %s solved in substeps from the previous frame (up to %d solves%s): "
                "the step was too large to solve at once; more --frames avoid this\n",

@@ -167,8 +167,8 @@ class Stepper {
       damped.initial_damping = std::max(damped.initial_damping, kRestartDamping);
       damped.max_iterations =
           std::max(kRestartIterationFactor * damped.max_iterations, kRestartIterations);
-      damped_solver_ = std::make_unique<FrameSolver>(segment_.model(), fixed_, length_scale_,
-                                                     damped);
+      damped_solver_ =
+          std::make_unique<FrameSolver>(segment_.model(), fixed_, length_scale_, damped);
     }
     const std::string first_reason = report.solve.reason;
     const ShellQuantities targets = segment_.targets(t);
@@ -240,7 +240,8 @@ class Stepper {
     for (size_t i = 0; i < points; ++i)
       for (size_t j = 0; j < points; ++j)
         if (j != i)
-          weight[i] *= (t - history_[first + j].t) / (history_[first + i].t - history_[first + j].t);
+          weight[i] *=
+              (t - history_[first + j].t) / (history_[first + i].t - history_[first + j].t);
     std::vector<Vec3> x(history_.back().x.size());
     for (size_t v = 0; v < x.size(); ++v) {
       if (fixed_[v]) {
@@ -258,8 +259,8 @@ class Stepper {
                                       const std::string& first_reason) {
     std::ostringstream out;
     out << "frame " << report.frame << " (t = " << report.t << "): no solution at t = " << t
-        << " after " << report.solves << " solves (substeps down to 1/"
-        << (1 << kMaxSubstepDepth) << " of the step: " << first_reason
+        << " after " << report.solves << " solves (substeps down to 1/" << (1 << kMaxSubstepDepth)
+        << " of the step: " << first_reason
         << "; damped restart from the last good state: " << report.solve.reason << ")";
     return out.str();
   }
@@ -274,7 +275,7 @@ class Stepper {
   double length_scale_;
   FrameSolver solver_;
   std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
-  std::vector<State> history_;  //!< the last kHistory solved states, oldest first
+  std::vector<State> history_;                  //!< the last kHistory solved states, oldest first
 };
 
 }  // namespace

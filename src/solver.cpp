@@ -82,7 +82,7 @@ struct FrameSolver::Impl {
   Eigen::VectorXd gradient;                  //!< J^T r
   Eigen::MatrixXd volume_rows;               //!< one column of J^T per volume block
   WeightLinearization weights;               //!< with alpha unknown: J_x^T J_alpha, J_alpha^T r
-  Eigen::VectorXd weight_damping_scale;      //!< D for alpha: the floored diagonal of J_alpha^T J_alpha
+  Eigen::VectorXd weight_damping_scale;  //!< D for alpha: the floored diagonal of J_alpha^T J_alpha
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -212,11 +212,9 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   FrameResult result;
   auto timed_evaluate = [&](const std::vector<Vec3>& x, bool with_linearization) {
     ScopedTimer timer(result.evaluation_seconds);
-    return with_linearization
-               ? linearization.linearize(x, cholesky ? cholesky->values() : nullptr, gradient,
-                                         volume_rows,
-                                         weight_terms)
-               : linearization.energy(x);
+    return with_linearization ? linearization.linearize(x, cholesky ? cholesky->values() : nullptr,
+                                                        gradient, volume_rows, weight_terms)
+                              : linearization.energy(x);
   };
   auto timed_factorize = [&](double damping) {
     ScopedTimer timer(result.factorization_seconds);
@@ -300,11 +298,10 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         longest_weight_move = std::max(longest_weight_move, std::abs(alpha_step[i]));
       }
       // Moving alpha as far as the step tolerance counts like moving a vertex.
-      longest_move = std::max(longest_move, longest_weight_move / options.step_tolerance *
-                                                step_limit);
+      longest_move =
+          std::max(longest_move, longest_weight_move / options.step_tolerance * step_limit);
       linearization.set_targets(model.targets(trial_alpha));
-      predicted += -alpha_step.dot(weights.gradient) -
-                   step.dot(weights.cross * alpha_step) -
+      predicted += -alpha_step.dot(weights.gradient) - step.dot(weights.cross * alpha_step) -
                    0.5 * alpha_step.dot(linearization.weight_gram() * alpha_step);
     }
     double trial_energy = timed_evaluate(trial, false);
