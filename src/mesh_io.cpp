@@ -643,8 +643,12 @@ std::array<long long, 3> off_counts(const std::string& path, const std::vector<D
   return counts;
 }
 
+//! OpenMesh reads the faces as one stream of numbers: the rest of a face
+//! line is skipped only after a COFF header (as the face's color). Anywhere
+//! else, a word after the vertex numbers would be read as the next face's
+//! vertex count (a negative one as four billion).
 void check_off_face(const std::string& path, const DataLine& line, long long face,
-                    long long vertex_count) {
+                    long long vertex_count, bool rest_of_line_skipped) {
   check_not_comment(path, line);
   long long size = 0;
   if (!parse_whole(line.words[0], size) || size < 3 ||
@@ -652,6 +656,13 @@ void check_off_face(const std::string& path, const DataLine& line, long long fac
     throw InputError(line_of(path, line.number) + ": face " + std::to_string(face) +
                      " is malformed (expected a vertex count of at least 3, then that many "
                      "vertex numbers)");
+  }
+  if (!rest_of_line_skipped && static_cast<long long>(line.words.size()) > size + 1) {
+    throw InputError(line_of(path, line.number) + ": face " + std::to_string(face) + " has '" +
+                     std::string(line.words[size + 1].substr(0, 40)) + "' after its " +
+                     std::to_string(size) +
+                     " vertex numbers (expected nothing more on the line; face colors are "
+                     "read only after a COFF header, and a comment cannot end a face line)");
   }
   for (long long k = 1; k <= size; ++k) {
     long long vertex = 0;
@@ -664,10 +675,11 @@ void check_off_face(const std::string& path, const DataLine& line, long long fac
   }
 }
 
-//! The ASCII OFF header words with the layout checked below: [ST][C][N][4]OFF
-//! (texture coordinates, colors, normals or a fourth coordinate after x y z).
+//! The ASCII OFF header words with the layout checked below: [ST][C][N]OFF
+//! (texture coordinates, colors, normals after x y z). OpenMesh refuses
+//! 4OFF and nOFF (other than three coordinates).
 bool is_checked_off_header(std::string_view word) {
-  for (const std::string_view prefix : {"ST", "C", "N", "4"}) {
+  for (const std::string_view prefix : {"ST", "C", "N"}) {
     if (word.substr(0, prefix.size()) == prefix) word.remove_prefix(prefix.size());
   }
   return word == "OFF";
@@ -684,9 +696,17 @@ void check_off_text(const std::string& path) {
   if (!is_checked_off_header(lines[0].words[0])) {
     throw InputError(line_of(path, lines[0].number) + ": '" +
                      std::string(lines[0].words[0].substr(0, 40)) +
-                     "' is not a supported OFF header (expected OFF, COFF, NOFF, STOFF or 4OFF)");
+                     "' is not a supported OFF header (expected OFF, or with ST, C and N for texture "
+                     "coordinates, colors and normals, e.g. COFF or STCNOFF; vertices with other "
+                     "than three coordinates, 4OFF and nOFF, are not read)");
   }
   const std::array<long long, 3> counts = off_counts(path, lines);
+  std::string_view header = lines[0].words[0];
+  if (header.substr(0, 2) == "ST") header.remove_prefix(2);
+  const bool face_colors = header[0] == 'C';  // OpenMesh's reading of the header
+  if (face_colors) header.remove_prefix(1);
+  // A normal is read from the stream after x y z, before the rest of the line.
+  const std::size_t vertex_words = header[0] == 'N' ? 6 : 3;
   const std::size_t next = 2;
   const long long available = static_cast<long long>(lines.size() - next);
   if (available < counts[0] + counts[1]) {
@@ -697,6 +717,13 @@ void check_off_text(const std::string& path) {
   for (long long v = 0; v < counts[0]; ++v) {
     const DataLine& line = lines[next + v];
     check_not_comment(path, line);
+    if (line.words.size() < vertex_words) {
+      throw InputError(line_of(path, line.number) + ": vertex " + std::to_string(v) + " has " +
+                       std::to_string(line.words.size()) + " numbers (expected " +
+                       (vertex_words == 6 ? "x y z and a normal after an NOFF header"
+                                          : "x y z") +
+                       ")");
+    }
     std::vector<std::string_view> words = {"v"};  // parse_point reads from word 1
     words.insert(words.end(), line.words.begin(), line.words.end());
     const Vec3 point = parse_point(path, line.number, words);
@@ -707,7 +734,7 @@ void check_off_text(const std::string& path) {
     }
   }
   for (long long f = 0; f < counts[1]; ++f) {
-    check_off_face(path, lines[next + counts[0] + f], f, counts[0]);
+    check_off_face(path, lines[next + counts[0] + f], f, counts[0], face_colors);
   }
 }
 

@@ -148,11 +148,57 @@ TEST(MeshIoOff, IndexOutOfRangeNamesFace) {
       [&] { read_mesh(path); }, {path + ":7: face 1 refers to vertex '7', which does not exist"});
 }
 
-TEST(MeshIoOff, BlankLinesTrailingCommentsAndFaceColors) {
-  const std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0 # inline\n\n0 1 0\n3 0 1 2 255 0 0\n";
+TEST(MeshIoOff, BlankLinesAndTrailingCommentsOnVertexLines) {
+  const std::string off = "OFF\n3 1 0\n0 0 0\n1 0 0 # inline\n\n0 1 0\n3 0 1 2\n";
   const MeshFile file = read_mesh(write_temp_file("header.off", off));
   EXPECT_EQ(file.mesh.vertex_count(), 3);
   EXPECT_EQ(file.mesh.triangle_count(), 1);
+}
+
+TEST(MeshIoOff, FaceColorsAfterACoffHeader) {
+  const std::string off =
+      "COFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0 255 0 0\n0 1 0\n"
+      "3 0 1 2 255 0 0\n3 0 2 3 0.5 0.5 0.5 1.0\n";
+  const MeshFile file = read_mesh(write_temp_file("colors.off", off));
+  EXPECT_EQ(file.mesh.vertex_count(), 4);
+  EXPECT_EQ(file.mesh.triangle_count(), 2);
+  EXPECT_EQ(file.mesh.triangles[1], (Triangle{0, 2, 3}));
+}
+
+// OpenMesh reads what follows a face's vertex numbers as the next face's
+// vertex count: colors shift every face after them, and a negative word
+// (found by the fuzzer) makes it collect four billion vertex numbers.
+TEST(MeshIoOff, WordsAfterTheFaceVerticesNeedACoffHeader) {
+  for (const std::string extra : {"-5", "255 0 0", "# comment", "3"}) {
+    const std::string path = write_temp_file(
+        "extra.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 " + extra + "\n3 0 2 3\n");
+    const std::string first = extra.substr(0, extra.find(' '));
+    expect_error_containing<InputError>(
+        [&] { read_mesh(path); },
+        {path + ":7: face 0 has '" + first + "' after its 3 vertex numbers (expected nothing more",
+         "COFF header"});
+  }
+}
+
+// OpenMesh reads an NOFF normal from the stream: a short line would take
+// the next vertex's numbers and shift everything after it.
+TEST(MeshIoOff, NoffVertexLinesNeedTheirNormal) {
+  const std::string path =
+      write_temp_file("normals.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0\n0 1 0 0 0 1\n3 0 1 2\n");
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path); },
+      {path + ":4: vertex 1 has 3 numbers (expected x y z and a normal after an NOFF header)"});
+  const std::string good = write_temp_file(
+      "normals.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(good).mesh.positions[1], Vec3(1, 0, 0));
+}
+
+TEST(MeshIoOff, FourCoordinatesAreNamedUnsupported) {
+  const std::string path =
+      write_temp_file("four.off", "4OFF\n3 1 0\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n");
+  expect_error_containing<InputError>(
+      [&] { read_mesh(path); },
+      {path + ":1: '4OFF' is not a supported OFF header", "4OFF and nOFF, are not read"});
 }
 
 TEST(MeshIoOff, CommentLineInsideDataIsRejected) {
