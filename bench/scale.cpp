@@ -7,11 +7,13 @@
 //   bench_scale --header
 //   bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]
 //               [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]
-//               [--solve-frames K]
+//               [--solve-frames K] [--no-subspace]
 //
 // --solve-frames K solves only the first K in-between frames of the N-frame
 // animation (same spacing in t, so each solve is as hard as in the full run)
 // and averages over those; for slow baselines on large meshes.
+// --no-subspace turns the solver's subspace steps off (SolverOptions::subspace),
+// to measure what they gain.
 //
 // For the Ceres solvers "factorizations" are Ceres's linear solves and their
 // seconds its linear solver time (for CGNR: conjugate gradients, no
@@ -40,6 +42,7 @@ struct Arguments {
   int frames = 24;
   int threads = 0;
   int solve_frames = 0;  //!< 0: all in-between frames
+  bool subspace = true;
 };
 
 //! Thrown from the frame callback to stop after --solve-frames frames.
@@ -49,7 +52,7 @@ const char kUsage[] =
     "usage: bench_scale --header\n"
     "       bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]\n"
     "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n"
-    "                   [--solve-frames K]\n";
+    "                   [--solve-frames K] [--no-subspace]\n";
 
 bool parse(int argc, char** argv, Arguments& a) {
   std::vector<std::string> positionals;
@@ -66,6 +69,8 @@ bool parse(int argc, char** argv, Arguments& a) {
       a.threads = std::stoi(argv[++i]);
     else if (arg == "--solve-frames" && has_value)
       a.solve_frames = std::stoi(argv[++i]);
+    else if (arg == "--no-subspace")
+      a.subspace = false;
     else if (arg.rfind("--", 0) == 0)
       return false;
     else
@@ -93,11 +98,12 @@ void print_header() {
       "solves + CG, evaluation; setup: outside the frames;\n"
       "# frm: frames, K/N when only the first K in-between frames of N were solved;\n"
       "# edge_%%, vol_%%: worst frame's relative RMS edge-length and volume error; lin_*: linear "
-      "blend's; nc: frames not converged\n");
-  std::printf("%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s\n",
-              "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio",
-              "fact_s", "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge",
-              "lin_vol", "nc");
+      "blend's; nc: frames not converged; sub/fr: subspace steps per frame\n");
+  std::printf(
+      "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s\n",
+      "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio", "fact_s",
+      "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge", "lin_vol", "nc",
+      "sub/fr");
 }
 
 //! The linear blend of the keyframes at t.
@@ -145,6 +151,7 @@ int run(const Arguments& a) {
   options.frames = a.frames;
   options.solver.backend = backend(a.solver);
   options.solver.threads = a.threads;
+  options.solver.subspace = a.subspace;
   int not_converged = 0;
   // Collected here rather than taken from interpolate()'s result, so that
   // --solve-frames can stop the animation early by throwing from the callback.
@@ -152,26 +159,27 @@ int run(const Arguments& a) {
   result.frames.push_back(source.mesh.positions);
   const auto start = std::chrono::steady_clock::now();
   try {
-    interpolate(source.mesh, target.mesh, pins, options,
-                [&](const FrameReport& r, const std::vector<Vec3>& x) {
-                  result.reports.push_back(r);
-                  result.frames.push_back(x);
-                  if (!r.solve.converged) {
-                    ++not_converged;
-                    std::fprintf(stderr, "%s: frame %d (t = %.4g) did not converge: %s\n",
-                                 a.name.c_str(), r.frame, r.t, r.solve.reason.c_str());
-                  }
-                  if (a.solve_frames > 0 &&
-                      static_cast<int>(result.reports.size()) >= a.solve_frames)
-                    throw StopEarly{};
-                });
+    interpolate(
+        source.mesh, target.mesh, pins, options,
+        [&](const FrameReport& r, const std::vector<Vec3>& x) {
+          result.reports.push_back(r);
+          result.frames.push_back(x);
+          if (!r.solve.converged) {
+            ++not_converged;
+            std::fprintf(stderr, "%s: frame %d (t = %.4g) did not converge: %s\n", a.name.c_str(),
+                         r.frame, r.t, r.solve.reason.c_str());
+          }
+          if (a.solve_frames > 0 && static_cast<int>(result.reports.size()) >= a.solve_frames)
+            throw StopEarly{};
+        });
   } catch (const StopEarly&) {
   }
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double rss = peak_rss_mib();
 
-  double iterations = 0, factorizations = 0, seconds = 0, fact_s = 0, cg_s = 0, eval_s = 0;
+  double iterations = 0, factorizations = 0, seconds = 0, fact_s = 0, cg_s = 0, eval_s = 0,
+         subspace = 0;
   for (const FrameReport& r : result.reports) {
     iterations += r.solve.iterations;
     factorizations += r.solve.factorizations;
@@ -179,6 +187,7 @@ int run(const Arguments& a) {
     fact_s += r.solve.factorization_seconds;
     cg_s += r.solve.solve_seconds;
     eval_s += r.solve.evaluation_seconds;
+    subspace += r.solve.subspace_steps;
   }
   const double n = result.reports.size();
   const double per_factorization = factorizations > 0 ? fact_s / factorizations : 0;
@@ -186,18 +195,17 @@ int run(const Arguments& a) {
   const ShellModel model(source.mesh, {&target.mesh}, options.stiffness);
   const Errors e = worst_errors(model, source.mesh, target.mesh, result);
   // "K/N": K in-between frames of an N-frame animation solved (--solve-frames).
-  const std::string frames =
-      a.solve_frames > 0 && a.solve_frames < a.frames - 2
-          ? std::to_string(a.solve_frames) + "/" + std::to_string(a.frames)
-          : std::to_string(a.frames);
+  const std::string frames = a.solve_frames > 0 && a.solve_frames < a.frames - 2
+                                 ? std::to_string(a.solve_frames) + "/" + std::to_string(a.frames)
+                                 : std::to_string(a.frames);
   std::printf(
       "%-14s %7d %5s %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
-      "%8.4f %8.3f %8.3f %3d\n",
+      "%8.4f %8.3f %8.3f %3d %6.2f\n",
       a.name.c_str(), source.mesh.vertex_count(), frames.c_str(), a.solver.c_str(), iterations / n,
       factorizations / n, per_frame, per_factorization,
       per_factorization > 0 ? per_frame / per_factorization : 0.0, fact_s / n, cg_s / n, eval_s / n,
       total - seconds, rss, 100 * e.edge, 100 * e.volume, 100 * e.blend_edge, 100 * e.blend_volume,
-      not_converged);
+      not_converged, subspace / n);
   std::fflush(stdout);
   return 0;
 }

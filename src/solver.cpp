@@ -48,6 +48,11 @@ constexpr int kMaxConjugateGradients = 30;
 constexpr double kDoubleStepGain = 1.5;
 constexpr int kMaxStepDoublings = 6;
 
+//! A step whose gain (actual over predicted decrease) is off 1 by more than
+//! this tries the subspace step: its curvature along the step is that far
+//! from J^T J's. Below it, the extra energy evaluation rarely pays.
+constexpr double kSubspaceGain = 0.1;
+
 }  // namespace
 
 struct FrameSolver::Impl {
@@ -83,6 +88,17 @@ struct FrameSolver::Impl {
   Eigen::MatrixXd volume_rows;               //!< one column of J^T per volume block
   WeightLinearization weights;               //!< with alpha unknown: J_x^T J_alpha, J_alpha^T r
   Eigen::VectorXd weight_damping_scale;  //!< D for alpha: the floored diagonal of J_alpha^T J_alpha
+  //! The last accepted move s and the change of the gradient y along it:
+  //! H s = y for the true Hessian H, second-order terms included.
+  Eigen::VectorXd last_move, gradient_change;
+  bool secant_valid = false;
+  //! The last accepted step's gain was off 1 by more than kSubspaceGain.
+  bool model_was_off = false;
+  //! positions + a step + b last_move, for the unknowns.
+  void combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step, double a, double b,
+               std::vector<Vec3>& out) const;
+  bool subspace_step(const std::vector<Vec3>& positions, double energy, const Eigen::VectorXd& step,
+                     double step_energy, std::vector<Vec3>& out, double& out_energy);
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -153,9 +169,17 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
   // iteration count while costing a few triangular solves (measured on a
   // 10k-vertex tube: 1e-3 needs twice the factorizations for 0.2 fewer steps).
-  constexpr double kRelativeResidual = 1e-2;
+  // Where the residuals are large (a step has been rejected, so the
+  // second-order terms are on) and the last step showed the model off by
+  // more than 10 %, solving it that precisely is wasted: 10 % does. Measured
+  // with bench_scale, 24 frames: the squashed 2.5k sphere takes 31.8
+  // iterations and 4.05 factorizations a frame instead of 52.5 and 6.59; the
+  // twisted camel's CG time falls from 1.38 to 0.99 factorizations' worth a
+  // frame. Without the second-order condition the 100k-vertex bent tube took
+  // 4.27 iterations and 1.27 factorizations a frame instead of 3.09 and 1.09.
+  const double relative_residual = model_was_off && linearization.second_order() ? 1e-1 : 1e-2;
   const Eigen::VectorXd b = -gradient;
-  const double limit = kRelativeResidual * b.norm();
+  const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
   Eigen::VectorXd r = b, z = precondition(r), p = z;
   double rz = r.dot(z);
@@ -171,6 +195,45 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
     rz = rz_next;
   }
   return false;
+}
+
+void FrameSolver::Impl::combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step,
+                                double a, double b, std::vector<Vec3>& out) const {
+  for (size_t v = 0; v < positions.size(); ++v) {
+    const int u = linearization.unknown_of(v);
+    if (u >= 0) out[v] = positions[v] + a * step.segment<3>(u) + b * last_move.segment<3>(u);
+  }
+}
+
+// Where the residuals stay large, J^T J (even with the stretched edges'
+// second-order terms) misses curvature, and its steps converge only
+// linearly, each taking the same fraction of what is left. Two numbers the
+// solve already has measure the true curvature: along the step p, from the
+// energy at x + p and the gradient, and along the last move s, from the
+// change of the gradient over it (the secant). The model on the plane of p
+// and s built from them, E(x + a p + b s) ~ E + a g.p + b g.s +
+// (a^2 p.Hp + 2ab p.y + b^2 s.y) / 2, is minimized when it is convex, and
+// its minimum is taken when the energy there is lower than at x + p. This is
+// conjugate gradients on the true Hessian, preconditioned by the solver's
+// own step.
+bool FrameSolver::Impl::subspace_step(const std::vector<Vec3>& positions, double energy,
+                                      const Eigen::VectorXd& step, double step_energy,
+                                      std::vector<Vec3>& out, double& out_energy) {
+  if (!secant_valid) return false;
+  const double gp = gradient.dot(step), gs = gradient.dot(last_move);
+  const double cpp = 2 * (step_energy - energy - gp);
+  const double cps = step.dot(gradient_change), css = last_move.dot(gradient_change);
+  const double det = cpp * css - cps * cps;
+  if (!(cpp > 0 && css > 0 && det > 1e-12 * cpp * css)) return false;
+  const double a = (-gp * css + gs * cps) / det;
+  const double b = (-gs * cpp + gp * cps) / det;
+  // The model's energy there, against x + p's (which it matches exactly).
+  const double predicted = energy + 0.5 * (a * gp + b * gs);
+  if (!(predicted < step_energy - 1e-3 * (energy - step_energy)) || !std::isfinite(a + b))
+    return false;
+  combine(positions, step, a, b, out);
+  out_energy = linearization.energy(out);
+  return out_energy < step_energy;
 }
 
 // The bordered normal equations of (x, alpha), damped,
@@ -245,7 +308,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   };
   save_diagonal();
 
-  std::vector<Vec3> trial = positions;
+  std::vector<Vec3> trial = positions, subspace = positions;
+  secant_valid = model_was_off = false;
   double damping = options.initial_damping;
   double damping_growth = 2;
   const double step_limit = options.step_tolerance * length_scale;
@@ -317,13 +381,25 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     }
     const double gain = actual / predicted;
     if (std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) {
-      // A gain well above 1 means the energy curves less along the step than
-      // J^T J says: large residuals whose second derivatives Gauss-Newton
-      // leaves out, e.g. a compressed shell about to buckle, where the steps
-      // creep away from a saddle at a near-constant, tiny decrease. Then try
-      // the step doubled, and again, while that keeps lowering the energy
-      // (the weights' step too, when they are unknowns).
-      if (gain > kDoubleStepGain) {
+      // A gain far from 1 means the energy curves otherwise along the step
+      // than J^T J says: large residuals whose second derivatives
+      // Gauss-Newton leaves out, e.g. a compressed shell about to buckle,
+      // where the steps creep away from a saddle at a near-constant, tiny
+      // decrease. Then move to the minimum of the measured curvatures on the
+      // plane of the step and the last move (subspace_step). Failing that,
+      // with a gain well above 1, try the step doubled, and again, while that
+      // keeps lowering the energy (the weights' step too, when they are
+      // unknowns).
+      double subspace_energy = 0;
+      model_was_off = std::abs(gain - 1) > kSubspaceGain;
+      if (alpha == nullptr && options.subspace && model_was_off && [&] {
+            ScopedTimer timer(result.evaluation_seconds);
+            return subspace_step(positions, energy, step, trial_energy, subspace, subspace_energy);
+          }()) {
+        trial.swap(subspace);
+        trial_energy = subspace_energy;
+        ++result.subspace_steps;
+      } else if (gain > kDoubleStepGain) {
         std::vector<Vec3> further = trial;
         std::vector<double> further_alpha = trial_alpha;
         double factor = 1;
@@ -373,7 +449,19 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
       damping = std::max(damping, 1e-15);
       damping_growth = 2;
+      if (alpha == nullptr) {
+        last_move.resize(unknowns);
+        for (size_t v = 0; v < positions.size(); ++v) {
+          const int u = linearization.unknown_of(v);
+          if (u >= 0) last_move.segment<3>(u) = positions[v] - trial[v];
+        }
+        gradient_change = -gradient;
+      }
       timed_evaluate(positions, true);
+      if (alpha == nullptr) {
+        gradient_change += gradient;
+        secant_valid = true;
+      }
       save_diagonal();
       trial = positions;
     } else {
@@ -421,6 +509,7 @@ void add_solve(FrameResult& total, const FrameResult& r, bool first) {
   total.evaluation_seconds += r.evaluation_seconds;
   total.solve_seconds += r.solve_seconds;
   total.preconditioned_iterations += r.preconditioned_iterations;
+  total.subspace_steps += r.subspace_steps;
   total.final_energy = r.final_energy;
   total.converged = r.converged;
   total.reason = r.reason;

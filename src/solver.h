@@ -39,6 +39,11 @@ struct SolverOptions {
   //! estimated from the ratio of successive decreases, is below this fraction
   //! of it.
   double remaining_tolerance = 1e-7;
+  //! After a step whose energy says J^T J's curvature along it is off by more
+  //! than 10 %, move to the minimum of the model on the plane of that step
+  //! and the last move, built from the measured curvatures (solver.cpp).
+  //! Off only to measure what it gains.
+  bool subspace = true;
   //! Levenberg-Marquardt damping at the start of each frame, relative to the
   //! diagonal of J^T J; small, because warm starts begin close.
   double initial_damping = 1e-8;
@@ -55,6 +60,7 @@ struct FrameResult {
   double evaluation_seconds = 0;      //!< spent evaluating residuals and Jacobians
   double solve_seconds = 0;           //!< spent in triangular solves and products
   int preconditioned_iterations = 0;  //!< conjugate-gradient steps on a reused factor
+  int subspace_steps = 0;             //!< accepted steps improved on the plane of the last move
   double initial_energy = 0;
   double final_energy = 0;
   bool converged = false;

@@ -103,6 +103,66 @@ TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
   }
 }
 
+TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
+  // The squashed sphere's residuals stay large: J^T J misses curvature and
+  // its steps converge linearly. The steps on the plane of the step and the
+  // last move, built from the measured curvatures, must get there in fewer
+  // iterations. The sphere buckles, into one of several minima (the two
+  // runs need not pick the same one), so each frame is checked to be a
+  // minimum: a strict solve from it (no remaining-decrease test, many
+  // iterations) lowers its energy by less than 1e-6 of it.
+  const TriangleMesh sphere = icosphere(3);
+  TriangleMesh squashed = sphere;
+  for (Vec3& p : squashed.positions)
+    p = Vec3(p.x() / std::sqrt(0.6), p.y() / std::sqrt(0.6), 0.6 * p.z());
+  InterpolationOptions options;
+  options.frames = 8;
+  const Interpolation with = interpolate(sphere, squashed, {}, options);
+  options.solver.subspace = false;
+  const Interpolation without = interpolate(sphere, squashed, {}, options);
+  ASSERT_EQ(with.reports.size(), without.reports.size());
+  int iterations_with = 0, iterations_without = 0, subspace_steps = 0;
+  for (size_t k = 0; k < with.reports.size(); ++k) {
+    const FrameResult& a = with.reports[k].solve;
+    const FrameResult& b = without.reports[k].solve;
+    EXPECT_TRUE(a.converged && b.converged) << "frame " << k + 1;
+    EXPECT_EQ(b.subspace_steps, 0);
+    iterations_with += a.iterations;
+    iterations_without += b.iterations;
+    subspace_steps += a.subspace_steps;
+  }
+  EXPECT_GT(subspace_steps, 0);
+  EXPECT_LT(iterations_with, 0.8 * iterations_without);
+
+  const ShellModel model(sphere, {&squashed}, options.stiffness);
+  SolverOptions strict;
+  strict.remaining_tolerance = 0;
+  strict.max_iterations = 500;
+  for (const FrameReport& report : with.reports) {
+    FrameSolver solver(model, std::vector<bool>(sphere.vertex_count(), false), 2.0, strict);
+    std::vector<Vec3> positions = with.frames[report.frame];
+    const FrameResult polished = solver.solve(model.targets({report.t}), positions);
+    EXPECT_NEAR(polished.final_energy, report.solve.final_energy, 1e-6 * report.solve.final_energy)
+        << "frame " << report.frame;
+  }
+}
+
+TEST(Solver, SubspaceStepsLeaveSmallResidualsAlone) {
+  // The bent tube's targets are nearly reachable: J^T J is right along its
+  // steps, no subspace step is tried, and the frames are the same bit for bit.
+  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
+  const MeshFile bent = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
+  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  InterpolationOptions options;
+  options.frames = 7;
+  const Interpolation with = interpolate(straight.mesh, bent.mesh, pins, options);
+  options.solver.subspace = false;
+  const Interpolation without = interpolate(straight.mesh, bent.mesh, pins, options);
+  for (size_t k = 0; k < with.reports.size(); ++k)
+    EXPECT_EQ(with.reports[k].solve.subspace_steps, 0) << "frame " << k + 1;
+  EXPECT_EQ(with.frames, without.frames);
+}
+
 TEST(Solver, VolumeRowIsHandledExactlyOnThePulledBox) {
   // The pulled box changes volume; with the volume term much stiffer than
   // the others the frames' volumes follow the linear targets closely, as
