@@ -28,10 +28,25 @@ Interpolation run(const MeshFile& a, const MeshFile& b, const std::vector<int>& 
   return interpolate(a.mesh, b.mesh, pins, options);
 }
 
+//! The tube sample bending by 90 degrees, with its pins.
+struct TubeSample {
+  MeshFile straight, bent;
+  std::vector<int> pins;
+};
+
+TubeSample tube_sample() {
+  TubeSample tube;
+  tube.straight = load_keyframe(kSamples + "/tube.obj");
+  tube.bent = load_keyframe(kSamples + "/tube_bent90.obj", &tube.straight);
+  tube.pins = load_pins({kSamples + "/tube_pins.txt"}, tube.straight);
+  return tube;
+}
+
 TEST(Solver, MatchesStockCeresFrameByFrame) {
-  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
-  const MeshFile bent = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
-  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  const TubeSample tube = tube_sample();
+  const MeshFile& straight = tube.straight;
+  const MeshFile& bent = tube.bent;
+  const std::vector<int>& pins = tube.pins;
   const Interpolation ours = run(straight, bent, pins, SolverBackend::shellmorph, 7);
   const Interpolation ceres = run(straight, bent, pins, SolverBackend::ceres_cgnr, 7);
   ASSERT_EQ(ours.reports.size(), ceres.reports.size());
@@ -78,6 +93,14 @@ TriangleMesh icosphere(int levels) {
   return m;
 }
 
+//! Squashed to 60 % of its height at the same volume.
+TriangleMesh squashed_to_60_percent(const TriangleMesh& sphere) {
+  TriangleMesh squashed = sphere;
+  for (Vec3& p : squashed.positions)
+    p = Vec3(p.x() / std::sqrt(0.6), p.y() / std::sqrt(0.6), 0.6 * p.z());
+  return squashed;
+}
+
 TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
   // Squashed to 60 % of its height at the same volume, without pins: its
   // targets are not reachable, the residuals stay large and Gauss-Newton
@@ -85,9 +108,7 @@ TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
   // Each frame must converge in one solve, at the energy of a solve with only
   // the strict tests (remaining_tolerance 0) within 1 %.
   const TriangleMesh sphere = icosphere(2);
-  TriangleMesh squashed = sphere;
-  for (Vec3& p : squashed.positions)
-    p = Vec3(p.x() / std::sqrt(0.6), p.y() / std::sqrt(0.6), 0.6 * p.z());
+  const TriangleMesh squashed = squashed_to_60_percent(sphere);
   InterpolationOptions options;
   options.frames = 8;
   const Interpolation result = interpolate(sphere, squashed, {}, options);
@@ -112,9 +133,7 @@ TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
   // minimum: a strict solve from it (no remaining-decrease test, many
   // iterations) lowers its energy by less than 1e-6 of it.
   const TriangleMesh sphere = icosphere(3);
-  TriangleMesh squashed = sphere;
-  for (Vec3& p : squashed.positions)
-    p = Vec3(p.x() / std::sqrt(0.6), p.y() / std::sqrt(0.6), 0.6 * p.z());
+  const TriangleMesh squashed = squashed_to_60_percent(sphere);
   InterpolationOptions options;
   options.frames = 8;
   const Interpolation with = interpolate(sphere, squashed, {}, options);
@@ -150,9 +169,10 @@ TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
 TEST(Solver, SubspaceStepsLeaveSmallResidualsAlone) {
   // The bent tube's targets are nearly reachable: J^T J is right along its
   // steps, no subspace step is tried, and the frames are the same bit for bit.
-  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
-  const MeshFile bent = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
-  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
+  const TubeSample tube = tube_sample();
+  const MeshFile& straight = tube.straight;
+  const MeshFile& bent = tube.bent;
+  const std::vector<int>& pins = tube.pins;
   InterpolationOptions options;
   options.frames = 7;
   const Interpolation with = interpolate(straight.mesh, bent.mesh, pins, options);
