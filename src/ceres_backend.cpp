@@ -36,8 +36,7 @@ struct CeresFrameSolver::Impl {
 
   //! The vertices' parameter blocks and every residual block into `p`; the
   //! blocks read `targets`, or take alpha as their last parameter block.
-  void add_blocks(ceres::Problem& p, std::vector<ceres::ResidualBlockId>& local,
-                  double* weights) {
+  void add_blocks(ceres::Problem& p, std::vector<ceres::ResidualBlockId>& local, double* weights) {
     const int n = model.topology().vertex_count;
     for (int v = 0; v < n; ++v) p.AddParameterBlock(vertex(v), 3);
     auto add = [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind kind) {

@@ -146,9 +146,12 @@ void for_each_block(const ShellModel& model, Visit visit) {
 //! Where element `index`'s value is among the quantities of its kind.
 const double* quantity(const ShellQuantities& q, BlockKind kind, size_t index) {
   switch (kind) {
-    case BlockKind::edge: return &q.lengths[index];
-    case BlockKind::wedge: return &q.angles[index];
-    case BlockKind::volume: break;
+    case BlockKind::edge:
+      return &q.lengths[index];
+    case BlockKind::wedge:
+      return &q.angles[index];
+    case BlockKind::volume:
+      break;
   }
   return &q.volumes[index];
 }
@@ -158,10 +161,9 @@ const double* quantity(const ShellQuantities& q, BlockKind kind, size_t index) {
 void make_cost_blocks(
     const ShellModel& model, const ShellQuantities& targets,
     const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
-  for_each_block(model, [&](BlockKind kind, size_t index, double, const std::vector<int>& vertices,
-                            const auto& make) {
-    add(make(quantity(targets, kind, index)), vertices, kind);
-  });
+  for_each_block(
+      model, [&](BlockKind kind, size_t index, double, const std::vector<int>& vertices,
+                 const auto& make) { add(make(quantity(targets, kind, index)), vertices, kind); });
 }
 
 void make_example_weight_blocks(

@@ -39,10 +39,11 @@ class HandlePath {
       const Vec3 d = rest[h.vertex] - rest_center_;
       spread += d * d.transpose();
     }
-    const Eigen::Vector3d extent = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(spread).eigenvalues();
+    const Eigen::Vector3d extent =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(spread).eigenvalues();
     if (handles.size() >= 3 && extent[1] > 1e-12 * extent[2])  // not all on one line
-      rotation_ = Eigen::Quaterniond(
-          best_fit_rotation(rest, rest_center_, target, target_center_, mask));
+      rotation_ =
+          Eigen::Quaterniond(best_fit_rotation(rest, rest_center_, target, target_center_, mask));
   }
 
   Vec3 at(double s, const Handle& h) const {
@@ -75,8 +76,7 @@ class DeformStepper {
         model_(rest, examples, options.stiffness),
         solver_(model_, fixed, length_scale(rest), options.solver),
         x_(rest.positions),
-        alpha_(options.alpha.empty() ? std::vector<double>(examples.size(), 0.0)
-                                     : options.alpha) {}
+        alpha_(options.alpha.empty() ? std::vector<double>(examples.size(), 0.0) : options.alpha) {}
 
   const ShellModel& model() const { return model_; }
   const std::vector<Vec3>& positions() const { return x_; }
@@ -97,9 +97,8 @@ class DeformStepper {
     std::vector<double> alpha = alpha_;
     if (s_ == 0) start_from_blend(s, x, alpha);
     for (const Handle& h : handles_) x[h.vertex] = path_.at(s, h);
-    const FrameResult r = options_.alpha.empty()
-                              ? solver_.solve_weights(alpha, x)
-                              : solver_.solve(model_.targets(options_.alpha), x);
+    const FrameResult r = options_.alpha.empty() ? solver_.solve_weights(alpha, x)
+                                                 : solver_.solve(model_.targets(options_.alpha), x);
     add_solve(report.solve, r, report.solves == 0);
     ++report.solves;
     if (!r.converged && !last_resort) return false;
@@ -203,8 +202,9 @@ Deformation deform(const TriangleMesh& rest, const std::vector<const TriangleMes
     throw UsageError("--steps: " + std::to_string(options.steps) + " (expected 1 or more)");
   const std::vector<bool> fixed = fixed_vertices(rest, handles, pins);
   if (!options.alpha.empty() && std::find(fixed.begin(), fixed.end(), false) == fixed.end())
-    throw UsageError("every vertex is a handle or pinned and --alpha fixes the weights: "
-                     "nothing to solve (expected a free vertex or free weights)");
+    throw UsageError(
+        "every vertex is a handle or pinned and --alpha fixes the weights: "
+        "nothing to solve (expected a free vertex or free weights)");
 
   DeformStepper stepper(rest, examples, handles, fixed, options);
   Deformation result;

@@ -17,7 +17,7 @@
 namespace shellmorph {
 
 struct DeformOptions {
-  Stiffness stiffness;   //!< lambda, mu, nu
+  Stiffness stiffness;  //!< lambda, mu, nu
   //! Iteration limit and tolerances per solve. A deformation starts far
   //! from its solution (the handles jump), so it gets more iterations than
   //! an interpolation frame: measured on the sample tube dragged to its 45
@@ -37,10 +37,10 @@ struct DeformOptions {
 
 //! One step's solve.
 struct DeformStep {
-  int step = 0;           //!< 1..steps
-  double s = 0;           //!< how far the handles have moved, step / steps
-  FrameResult solve;      //!< iterations, energies, summed over its solves
-  int solves = 0;         //!< 1, or more when the step had to be split
+  int step = 0;               //!< 1..steps
+  double s = 0;               //!< how far the handles have moved, step / steps
+  FrameResult solve;          //!< iterations, energies, summed over its solves
+  int solves = 0;             //!< 1, or more when the step had to be split
   std::vector<double> alpha;  //!< the weights after the step
 };
 
@@ -51,8 +51,8 @@ struct Deformation {
   std::vector<double> alpha;  //!< the weights of the result
   EnergyTerms energy;         //!< of the result against model.targets(alpha)
   std::vector<DeformStep> steps;
-  int iterations = 0;         //!< over all solves
-  bool converged = false;     //!< every step's last solve converged
+  int iterations = 0;      //!< over all solves
+  bool converged = false;  //!< every step's last solve converged
 };
 
 //! Called after each solved step with its report and positions.

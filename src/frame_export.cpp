@@ -90,8 +90,8 @@ std::string ply_text(const MeshFile& source, const std::vector<Vec3>& welded,
 //! OFF: the file's vertices and triangles. No comment: many readers (ours
 //! too) take none inside the data.
 std::string off_text(const MeshFile& source, const std::vector<Vec3>& welded) {
-  std::string text = "OFF\n" + std::to_string(source.file_positions.size()) +
-                     ' ' + std::to_string(source.file_triangles.size()) + " 0\n";
+  std::string text = "OFF\n" + std::to_string(source.file_positions.size()) + ' ' +
+                     std::to_string(source.file_triangles.size()) + " 0\n";
   for (const int w : source.welded_index) put_vector(text, "", welded[w].data(), 3);
   for (const Triangle& t : source.file_triangles) {
     text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) +

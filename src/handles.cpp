@@ -67,8 +67,8 @@ class HandleParser {
 
  private:
   int vertex(const std::string& token, int line) const {
-    const bool digits = std::all_of(token.begin(), token.end(),
-                                    [](char c) { return c >= '0' && c <= '9'; });
+    const bool digits =
+        std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
     if (!digits) {
       fail(line, "'" + printable(token) + "' is not a vertex index (expected an integer from 0)");
     }

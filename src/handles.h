@@ -16,8 +16,8 @@
 namespace shellmorph {
 
 struct Handle {
-  int vertex;    //!< file vertex index (welded, after load_handles)
-  Vec3 position; //!< where it is held
+  int vertex;     //!< file vertex index (welded, after load_handles)
+  Vec3 position;  //!< where it is held
 };
 
 //! Parses the text of a handle file; `name` is used in messages (`name:line:`).

@@ -694,11 +694,11 @@ void check_off_text(const std::string& path) {
   const std::vector<DataLine> lines = off_data_lines(text);
   if (lines.empty() || lines[0].words[0].find("OFF") == std::string_view::npos) return;
   if (!is_checked_off_header(lines[0].words[0])) {
-    throw InputError(line_of(path, lines[0].number) + ": '" +
-                     std::string(lines[0].words[0].substr(0, 40)) +
-                     "' is not a supported OFF header (expected OFF, or with ST, C and N for texture "
-                     "coordinates, colors and normals, e.g. COFF or STCNOFF; vertices with other "
-                     "than three coordinates, 4OFF and nOFF, are not read)");
+    throw InputError(
+        line_of(path, lines[0].number) + ": '" + std::string(lines[0].words[0].substr(0, 40)) +
+        "' is not a supported OFF header (expected OFF, or with ST, C and N for texture "
+        "coordinates, colors and normals, e.g. COFF or STCNOFF; vertices with other "
+        "than three coordinates, 4OFF and nOFF, are not read)");
   }
   const std::array<long long, 3> counts = off_counts(path, lines);
   std::string_view header = lines[0].words[0];
@@ -720,8 +720,7 @@ void check_off_text(const std::string& path) {
     if (line.words.size() < vertex_words) {
       throw InputError(line_of(path, line.number) + ": vertex " + std::to_string(v) + " has " +
                        std::to_string(line.words.size()) + " numbers (expected " +
-                       (vertex_words == 6 ? "x y z and a normal after an NOFF header"
-                                          : "x y z") +
+                       (vertex_words == 6 ? "x y z and a normal after an NOFF header" : "x y z") +
                        ")");
     }
     std::vector<std::string_view> words = {"v"};  // parse_point reads from word 1
@@ -868,7 +867,8 @@ void check_ply_header(const std::string& path) {
   const std::string bytes = read_whole_file(path);
   // OpenMesh skips leading white space and then leaks on some headers.
   if (bytes.compare(0, 3, "ply") != 0)
-    throw InputError(path + ": cannot read (expected a valid ply file): it does not start with 'ply'");
+    throw InputError(path +
+                     ": cannot read (expected a valid ply file): it does not start with 'ply'");
   // The line must be exactly "end_header": OpenMesh loops on "end_header\0...".
   std::size_t end = bytes.find("\nend_header\n");
   if (end == std::string::npos) end = bytes.find("\nend_header\r\n");

@@ -148,10 +148,10 @@ TEST(CostFunctions, ExampleWeightJacobiansMatchNumeric) {
   // positions and weights: the Jacobians with respect to alpha as well.
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> weight(-0.5, 1.5), coordinate(-1, 1);
-  const ExampleWeightsCost edge(
-      [](const double* t) { return EdgeLengthCost::Create(1.7, t); }, 1.7, 0.8, {0.3, -0.2});
-  const ExampleWeightsCost wedge(
-      [](const double* t) { return DihedralAngleCost::Create(0.4, t); }, 0.4, 0.5, {0.9, -1.1});
+  const ExampleWeightsCost edge([](const double* t) { return EdgeLengthCost::Create(1.7, t); }, 1.7,
+                                0.8, {0.3, -0.2});
+  const ExampleWeightsCost wedge([](const double* t) { return DihedralAngleCost::Create(0.4, t); },
+                                 0.4, 0.5, {0.9, -1.1});
   const TriangleMesh box = unit_box();
   const std::vector<int> vertices = component_vertices(box.triangles);
   const ExampleWeightsCost volume(
@@ -179,16 +179,16 @@ TEST(CostFunctions, ExampleWeightBlocksAreTheEnergyAtTheBlendedTargets) {
   for (size_t v = 0; v < x.size(); ++v) x[v] += 0.05 * Vec3(std::sin(v), std::cos(3.0 * v), 0.2);
   const std::vector<double> alpha = {0.4, 0.7};
   double energy = 0;
-  make_example_weight_blocks(model, [&](ceres::CostFunction* cost,
-                                        const std::vector<int>& vertices, BlockKind) {
-    std::unique_ptr<ceres::CostFunction> owned(cost);
-    std::vector<const double*> parameters;
-    for (int v : vertices) parameters.push_back(x[v].data());
-    parameters.push_back(alpha.data());
-    double r = 0;
-    ASSERT_TRUE(cost->Evaluate(parameters.data(), &r, nullptr));
-    energy += 0.5 * r * r;
-  });
+  make_example_weight_blocks(
+      model, [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind) {
+        std::unique_ptr<ceres::CostFunction> owned(cost);
+        std::vector<const double*> parameters;
+        for (int v : vertices) parameters.push_back(x[v].data());
+        parameters.push_back(alpha.data());
+        double r = 0;
+        ASSERT_TRUE(cost->Evaluate(parameters.data(), &r, nullptr));
+        energy += 0.5 * r * r;
+      });
   const double expected = shell_energy(model, model.targets(alpha), x).total();
   EXPECT_NEAR(energy, expected, 1e-12 * expected);
   EXPECT_GT(expected, 0);

@@ -50,9 +50,8 @@ double largest_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) 
 TEST(Deformation, HandlesOnTheExampleReproduceIt) {
   // The sample box: every vertex is a handle, only alpha is free.
   const TriangleMesh box = unit_box(), pulled = stretched(box, 1.5);
-  const Deformation d = deform(box, {&pulled}, face_handles(box, pulled, 0) +
-                                                   face_handles(box, pulled, 1),
-                               {}, {});
+  const Deformation d =
+      deform(box, {&pulled}, face_handles(box, pulled, 0) + face_handles(box, pulled, 1), {}, {});
   ASSERT_EQ(d.alpha.size(), 1u);
   EXPECT_NEAR(d.alpha[0], 1.0, 1e-6);
   EXPECT_LT(d.energy.total(), 1e-12);
@@ -61,15 +60,15 @@ TEST(Deformation, HandlesOnTheExampleReproduceIt) {
   // A finer box: the side faces' inner vertices are free and must land on
   // the example too.
   const TriangleMesh fine = grid_box(4), fine_pulled = stretched(fine, 1.5);
-  const Deformation f = deform(fine, {&fine_pulled}, face_handles(fine, fine_pulled, 0) +
-                                                         face_handles(fine, fine_pulled, 1),
-                               {}, {});
+  const Deformation f =
+      deform(fine, {&fine_pulled},
+             face_handles(fine, fine_pulled, 0) + face_handles(fine, fine_pulled, 1), {}, {});
   EXPECT_NEAR(f.alpha[0], 1.0, 1e-6);
   EXPECT_LT(largest_distance(f.frames.back(), fine_pulled.positions), 1e-6);
   EXPECT_LT(f.energy.total(), 1e-12);
   EXPECT_TRUE(f.converged);
-  std::printf("box: alpha %.9f, E %.3g; 4x4 box: alpha %.9f, E %.3g, %d iterations\n",
-              d.alpha[0], d.energy.total(), f.alpha[0], f.energy.total(), f.iterations);
+  std::printf("box: alpha %.9f, E %.3g; 4x4 box: alpha %.9f, E %.3g, %d iterations\n", d.alpha[0],
+              d.energy.total(), f.alpha[0], f.energy.total(), f.iterations);
 }
 
 TEST(Deformation, PartialDragFindsAnInBetweenWeight) {
@@ -97,8 +96,7 @@ TEST(Deformation, TwoExamplesBlendRecoversBothWeights) {
   // The blend alpha = (0.3, 0.6) with the x = 0 face held, the rest free...
   DeformOptions blend;
   blend.alpha = {0.3, 0.6};
-  const Deformation shape =
-      deform(box, {&pulled, &curved}, face_handles(box, box, 0), {}, blend);
+  const Deformation shape = deform(box, {&pulled, &curved}, face_handles(box, box, 0), {}, blend);
   ASSERT_TRUE(shape.converged);
   TriangleMesh target = box;
   target.positions = shape.frames.back();
@@ -122,9 +120,8 @@ TEST(Deformation, StepsMoveTheHandlesGradually) {
   const TriangleMesh box = grid_box(3), pulled = stretched(box, 1.5);
   DeformOptions options;
   options.steps = 4;
-  const Deformation d = deform(box, {&pulled}, face_handles(box, box, 0) +
-                                                   face_handles(box, pulled, 1),
-                               {}, options);
+  const Deformation d =
+      deform(box, {&pulled}, face_handles(box, box, 0) + face_handles(box, pulled, 1), {}, options);
   ASSERT_EQ(d.frames.size(), 5u);
   ASSERT_EQ(d.steps.size(), 4u);
   for (int k = 1; k <= 4; ++k) {

@@ -23,7 +23,9 @@ TEST(Handles, ParsesLinesCommentsCommasAndSortsByVertex) {
 }
 
 TEST(Handles, ErrorsNameFileLineAndExpectation) {
-  auto parse = [](const std::string& text) { return [text] { parse_handle_list(text, "h.txt", 8); }; };
+  auto parse = [](const std::string& text) {
+    return [text] { parse_handle_list(text, "h.txt", 8); };
+  };
   expect_error_containing<InputError>(parse("1 0 0\n"),
                                       {"h.txt:1:", "expected INDEX X Y Z (got 3 fields)"});
   expect_error_containing<InputError>(parse("\n1 0 0 0 0\n"), {"h.txt:2:", "got 5 fields"});
@@ -39,8 +41,8 @@ TEST(Handles, ErrorsNameFileLineAndExpectation) {
   expect_error_containing<InputError>(parse("1 0 0 0z\n"), {"'0z' is not a coordinate"});
   expect_error_containing<InputError>(parse("1 0 0 0\n2 0 0 0\n1 1 1 1\n"),
                                       {"h.txt:3:", "vertex 1 is given twice (first on line 1)"});
-  expect_error_containing<InputError>(parse("# nothing\n\n"),
-                                      {"h.txt: no handles (expected at least one line INDEX X Y Z)"});
+  expect_error_containing<InputError>(
+      parse("# nothing\n\n"), {"h.txt: no handles (expected at least one line INDEX X Y Z)"});
   expect_error_containing<InputError>(parse("1 0 \x01\xff 0\n"),
                                       {"'\\x01\\xff' is not a coordinate"});
 }
