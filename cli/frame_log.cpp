@@ -53,6 +53,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
                                            field("damped_restarts", r.damped_restarts),
                                            field("iterations", r.solve.iterations),
                                            field("factorizations", r.solve.factorizations),
+                                           field("subspace_steps", r.solve.subspace_steps),
                                            field("stretch", e.stretch),
                                            field("bend", e.bend),
                                            field("volume", e.volume),
@@ -69,6 +70,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
   converged_ += r.solve.converged ? 1 : 0;
   iterations_ += r.solve.iterations;
   factorizations_ += r.solve.factorizations;
+  subspace_steps_ += r.solve.subspace_steps;
   solves_ += r.solves;
   continuations_ += r.continuations;
   damped_restarts_ += r.damped_restarts;
@@ -79,16 +81,16 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
 }
 
 void FrameLog::write_summary(int frames, double seconds) {
-  write_line(std::string("{\"type\":\"summary\",") + field("frames", frames) + "," +
-             field("solved_frames", solved_) + "," + field("converged_frames", converged_) + "," +
-             field("solves", solves_) + "," + field("continuations", continuations_) + "," +
-             field("damped_restarts", damped_restarts_) + "," + field("iterations", iterations_) +
-             "," + field("factorizations", factorizations_) + "," +
-             field("max_edge_length_error", max_edge_error_) + "," +
-             field("max_dihedral_error", max_dihedral_error_) + "," +
-             field("max_volume_error", max_volume_error_) + "," +
-             field("solve_seconds", solve_seconds_) + "," + field("seconds", seconds) + "," +
-             field("converged", converged_ == solved_) + "}");
+  write_line(
+      std::string("{\"type\":\"summary\",") + field("frames", frames) + "," +
+      field("solved_frames", solved_) + "," + field("converged_frames", converged_) + "," +
+      field("solves", solves_) + "," + field("continuations", continuations_) + "," +
+      field("damped_restarts", damped_restarts_) + "," + field("iterations", iterations_) + "," +
+      field("factorizations", factorizations_) + "," + field("subspace_steps", subspace_steps_) +
+      "," + field("max_edge_length_error", max_edge_error_) + "," +
+      field("max_dihedral_error", max_dihedral_error_) + "," +
+      field("max_volume_error", max_volume_error_) + "," + field("solve_seconds", solve_seconds_) +
+      "," + field("seconds", seconds) + "," + field("converged", converged_ == solved_) + "}");
   if (failed_) throw OutputError(path_ + ": cannot write (" + std::strerror(errno) + ")");
 }
 

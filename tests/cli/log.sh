@@ -25,10 +25,12 @@ check_log() {
 import json, re, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts",
-              "iterations", "factorizations", "stretch", "bend", "volume", "energy",
+              "iterations", "factorizations", "subspace_steps", "stretch", "bend", "volume",
+              "energy",
               "edge_length_error", "dihedral_error", "volume_error", "seconds", "converged"]
 summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "continuations",
-                "damped_restarts", "iterations", "factorizations", "max_edge_length_error",
+                "damped_restarts", "iterations", "factorizations", "subspace_steps",
+                "max_edge_length_error",
                 "max_dihedral_error", "max_volume_error", "solve_seconds", "seconds", "converged"]
 frames = [l for l in lines if l["type"] == "frame"]
 assert [f["frame"] for f in frames] == list(range(1, len(frames) + 1)), "frames out of order"
@@ -39,7 +41,7 @@ for f in frames:
 s = lines[-1]
 assert list(s) == summary_keys, list(s)
 assert s["solved_frames"] == len(frames) and s["iterations"] == sum(f["iterations"] for f in frames)
-for key in ("solves", "continuations", "damped_restarts"):
+for key in ("solves", "continuations", "damped_restarts", "factorizations", "subspace_steps"):
     assert s[key] == sum(f[key] for f in frames), key
 manual = open(sys.argv[2]).read()
 section = manual[manual.index(".SH LOG FORMAT"):]
