@@ -25,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -675,14 +676,28 @@ void check_off_face(const std::string& path, const DataLine& line, long long fac
   }
 }
 
-//! The ASCII OFF header words with the layout checked below: [ST][C][N]OFF
-//! (texture coordinates, colors, normals after x y z). OpenMesh refuses
-//! 4OFF and nOFF (other than three coordinates).
-bool is_checked_off_header(std::string_view word) {
-  for (const std::string_view prefix : {"ST", "C", "N"}) {
-    if (word.substr(0, prefix.size()) == prefix) word.remove_prefix(prefix.size());
-  }
-  return word == "OFF";
+//! What an ASCII OFF header word [ST][C][N]OFF announces, as OpenMesh reads
+//! it (texture coordinates, colors, normals after x y z).
+struct OffHeader {
+  bool colors = false;   //!< C: OpenMesh then skips the rest of each face line
+  bool normals = false;  //!< N: read from the stream after x y z
+};
+
+//! The header word's prefixes, or nothing for a word without the layout
+//! checked below (OpenMesh refuses 4OFF and nOFF, other than three
+//! coordinates).
+std::optional<OffHeader> parse_off_header(std::string_view word) {
+  OffHeader header;
+  auto take = [&word](std::string_view prefix) {
+    if (word.substr(0, prefix.size()) != prefix) return false;
+    word.remove_prefix(prefix.size());
+    return true;
+  };
+  take("ST");
+  header.colors = take("C");
+  header.normals = take("N");
+  if (word != "OFF") return std::nullopt;
+  return header;
 }
 
 //! ASCII OFF and its variants are checked before OpenMesh reads them. A
@@ -693,7 +708,8 @@ void check_off_text(const std::string& path) {
   const std::string text = read_whole_file(path);  // the lines point into it
   const std::vector<DataLine> lines = off_data_lines(text);
   if (lines.empty() || lines[0].words[0].find("OFF") == std::string_view::npos) return;
-  if (!is_checked_off_header(lines[0].words[0])) {
+  const std::optional<OffHeader> header = parse_off_header(lines[0].words[0]);
+  if (!header) {
     throw InputError(
         line_of(path, lines[0].number) + ": '" + std::string(lines[0].words[0].substr(0, 40)) +
         "' is not a supported OFF header (expected OFF, or with ST, C and N for texture "
@@ -701,12 +717,8 @@ void check_off_text(const std::string& path) {
         "than three coordinates, 4OFF and nOFF, are not read)");
   }
   const std::array<long long, 3> counts = off_counts(path, lines);
-  std::string_view header = lines[0].words[0];
-  if (header.substr(0, 2) == "ST") header.remove_prefix(2);
-  const bool face_colors = header[0] == 'C';  // OpenMesh's reading of the header
-  if (face_colors) header.remove_prefix(1);
   // A normal is read from the stream after x y z, before the rest of the line.
-  const std::size_t vertex_words = header[0] == 'N' ? 6 : 3;
+  const std::size_t vertex_words = header->normals ? 6 : 3;
   const std::size_t next = 2;
   const long long available = static_cast<long long>(lines.size() - next);
   if (available < counts[0] + counts[1]) {
@@ -733,7 +745,7 @@ void check_off_text(const std::string& path) {
     }
   }
   for (long long f = 0; f < counts[1]; ++f) {
-    check_off_face(path, lines[next + counts[0] + f], f, counts[0], face_colors);
+    check_off_face(path, lines[next + counts[0] + f], f, counts[0], header->colors);
   }
 }
 

@@ -94,7 +94,8 @@ struct FrameSolver::Impl {
   bool secant_valid = false;
   //! The last accepted step's gain was off 1 by more than kSubspaceGain.
   bool model_was_off = false;
-  //! positions + a step + b last_move, for the unknowns.
+  //! positions + a step + b last_move, for the unknowns (last_move unused
+  //! when b is 0).
   void combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step, double a, double b,
                std::vector<Vec3>& out) const;
   bool subspace_step(const std::vector<Vec3>& positions, double energy, const Eigen::VectorXd& step,
@@ -201,7 +202,9 @@ void FrameSolver::Impl::combine(const std::vector<Vec3>& positions, const Eigen:
                                 double a, double b, std::vector<Vec3>& out) const {
   for (size_t v = 0; v < positions.size(); ++v) {
     const int u = linearization.unknown_of(v);
-    if (u >= 0) out[v] = positions[v] + a * step.segment<3>(u) + b * last_move.segment<3>(u);
+    if (u < 0) continue;
+    out[v] = positions[v] + a * step.segment<3>(u);
+    if (b != 0) out[v] += b * last_move.segment<3>(u);
   }
 }
 
@@ -405,10 +408,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         double factor = 1;
         for (int k = 0; k < kMaxStepDoublings; ++k) {
           factor *= 2;
-          for (size_t v = 0; v < positions.size(); ++v) {
-            const int u = linearization.unknown_of(v);
-            if (u >= 0) further[v] = positions[v] + factor * step.segment<3>(u);
-          }
+          combine(positions, step, factor, 0, further);
           if (alpha) {
             for (size_t i = 0; i < alpha->size(); ++i)
               further_alpha[i] = (*alpha)[i] + factor * alpha_step[i];
