@@ -28,7 +28,8 @@ target_compile_definitions(shellmorph_lib PUBLIC _USE_MATH_DEFINES
 target_compile_options(shellmorph_lib PRIVATE -Wall -Wextra)
 target_link_libraries(shellmorph_lib
   PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG)
+  PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG
+          ${CMAKE_DL_LIBS})  # dlsym: the OpenMP runtime CHOLMOD uses (sparse_cholesky.cpp)
 
 # The front end.
 file(GLOB SHELLMORPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

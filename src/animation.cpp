@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <utility>
@@ -214,34 +215,51 @@ class Stepper {
   //! it starts lower saves 9 % of the iterations at 2,562 vertices (121 to
   //! 110 a frame); the finger, elephant, camel and 10k tube rows take as
   //! many iterations as before.
+  //! The same polynomials through the end keyframe as well (interpolating
+  //! towards t = 1, where the keyframe meets its targets exactly) are
+  //! candidates too. Measured with bench_scale, 24 frames, iterations a
+  //! frame: cactus 2.09 to 1.27, finger 2.50 to 2.27, elephant 1.36 to 1.27,
+  //! camel 5.23 to 4.91, 10k tube unchanged (2.32); the 2.5k squashed sphere
+  //! starts every frame lower (its frame 21 at 0.036 instead of 0.11) but
+  //! takes 39.0 instead of 31.8 iterations (3.64 instead of 4.05
+  //! factorizations), as a lower start can lie nearer a saddle.
   std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) const {
-    if (!extrapolate || history_.size() < 2) return extrapolated(t, 1);
-    std::vector<Vec3> best = extrapolated(t, 2);
-    double lowest = shell_energy(segment_.model(), targets, best).total();
-    for (size_t points : {size_t{1}, size_t{3}, size_t{4}}) {
-      if (points > history_.size()) break;
-      std::vector<Vec3> x = extrapolated(t, points);
-      const double energy = shell_energy(segment_.model(), targets, x).total();
-      // A finite energy beats a collapsed (non-finite) line.
-      if (energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
-        lowest = energy;
-        best = std::move(x);
+    if (!extrapolate) return extrapolated(t, 1, false);
+    std::vector<Vec3> best;
+    double lowest = std::numeric_limits<double>::quiet_NaN();
+    for (bool through_end : {false, true})
+      for (size_t points = 1; points <= std::min(history_.size(), kHistory); ++points) {
+        std::vector<Vec3> x = extrapolated(t, points, through_end);
+        const double energy = shell_energy(segment_.model(), targets, x).total();
+        // A finite energy beats a collapsed (non-finite) start.
+        if (best.empty() || energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
+          lowest = energy;
+          best = std::move(x);
+        }
       }
-    }
     return best;
   }
 
   //! The polynomial through the last `points` states (1: constant, 2: a
-  //! line, 3: a parabola, 4: a cubic), evaluated at t for the free
-  //! vertices; fixed ones are where the keyframes put them at t.
-  std::vector<Vec3> extrapolated(double t, size_t points) const {
+  //! line, 3: a parabola, 4: a cubic), and through the end keyframe at t = 1
+  //! too if `through_end`, evaluated at t for the free vertices; fixed ones
+  //! are where the keyframes put them at t.
+  std::vector<Vec3> extrapolated(double t, size_t points, bool through_end) const {
     const size_t first = history_.size() - points;
-    std::vector<double> weight(points, 1.0);  // Lagrange basis at t
-    for (size_t i = 0; i < points; ++i)
-      for (size_t j = 0; j < points; ++j)
-        if (j != i)
-          weight[i] *=
-              (t - history_[first + j].t) / (history_[first + i].t - history_[first + j].t);
+    std::vector<double> node(points);
+    std::vector<const std::vector<Vec3>*> value(points);
+    for (size_t i = 0; i < points; ++i) {
+      node[i] = history_[first + i].t;
+      value[i] = &history_[first + i].x;
+    }
+    if (through_end) {
+      node.push_back(1.0);
+      value.push_back(&target_.positions);
+    }
+    std::vector<double> weight(node.size(), 1.0);  // Lagrange basis at t
+    for (size_t i = 0; i < node.size(); ++i)
+      for (size_t j = 0; j < node.size(); ++j)
+        if (j != i) weight[i] *= (t - node[j]) / (node[i] - node[j]);
     std::vector<Vec3> x(history_.back().x.size());
     for (size_t v = 0; v < x.size(); ++v) {
       if (fixed_[v]) {
@@ -249,7 +267,7 @@ class Stepper {
         continue;
       }
       x[v] = Vec3::Zero();
-      for (size_t i = 0; i < points; ++i) x[v] += weight[i] * history_[first + i].x[v];
+      for (size_t i = 0; i < node.size(); ++i) x[v] += weight[i] * (*value[i])[v];
     }
     pin_paths_.place(t, x);
     return x;

@@ -3,11 +3,58 @@
 #include "errors.h"
 
 #include <cholmod.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <string>
 
 namespace shellmorph {
+namespace {
+
+//! Runs CHOLMOD's OpenMP regions with one thread for its lifetime.
+//! Debian's CHOLMOD opens a team of a compiled-in 4 threads
+//! (CHOLMOD_OMP_NUM_THREADS, whatever OMP_NUM_THREADS says) for small
+//! copying loops in every supernode of a numeric factorization, and on this
+//! project's 2-core machine the threads' wake-ups cost more than the loops:
+//! one factorization of the twisted camel's normal equations (9,770
+//! vertices) took 0.21-0.24 s with them and 0.062 s with the regions made
+//! inactive (0.070 s with 2 threads). The factorization's own parallelism
+//! is the BLAS's (OPENBLAS_NUM_THREADS). The OpenMP runtime is the one
+//! CHOLMOD was linked with, found at run time; without one there is nothing
+//! to do. The setting is restored afterwards, so other OpenMP users in the
+//! process (Ceres's reference solvers) keep theirs.
+class SerialOpenMpRegions {
+ public:
+  SerialOpenMpRegions() {
+    if (!runtime().set) return;
+    saved_ = runtime().get();
+    runtime().set(0);
+  }
+  ~SerialOpenMpRegions() {
+    if (runtime().set) runtime().set(saved_);
+  }
+  SerialOpenMpRegions(const SerialOpenMpRegions&) = delete;
+  SerialOpenMpRegions& operator=(const SerialOpenMpRegions&) = delete;
+
+ private:
+  struct Runtime {
+    int (*get)() = nullptr;
+    void (*set)(int) = nullptr;
+  };
+  static const Runtime& runtime() {
+    static const Runtime found = [] {
+      Runtime r;
+      r.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels"));
+      r.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+      if (!r.get || !r.set) r = Runtime();
+      return r;
+    }();
+    return found;
+  }
+  int saved_ = 0;
+};
+
+}  // namespace
 
 struct SparseCholesky::Cholmod {
   cholmod_common common;
@@ -42,6 +89,7 @@ SparseCholesky::SparseCholesky(int size, const std::vector<int>& column_start,
   std::copy(column_start.begin(), column_start.end(), static_cast<int*>(cholmod_->matrix->p));
   std::copy(row_index.begin(), row_index.end(), static_cast<int*>(cholmod_->matrix->i));
   std::fill_n(values(), entries, 0.0);
+  const SerialOpenMpRegions serial;
   cholmod_->factor = cholmod_analyze(cholmod_->matrix, &c);
   if (cholmod_->factor == nullptr || c.status < CHOLMOD_OK)
     throw SolverError("CHOLMOD could not analyze the normal equations (status " +
@@ -53,6 +101,7 @@ SparseCholesky::~SparseCholesky() = default;
 double* SparseCholesky::values() { return static_cast<double*>(cholmod_->matrix->x); }
 
 bool SparseCholesky::factorize() {
+  const SerialOpenMpRegions serial;
   cholmod_factorize(cholmod_->matrix, cholmod_->factor, &cholmod_->common);
   return cholmod_->common.status == CHOLMOD_OK;
 }
@@ -62,6 +111,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
   cholmod_dense* b = cholmod_allocate_dense(size_, rhs.cols(), size_, CHOLMOD_REAL, &c);
   if (b == nullptr) throw SolverError("cannot allocate a right-hand side");
   Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(b->x), size_, rhs.cols()) = rhs;
+  const SerialOpenMpRegions serial;
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, cholmod_->factor, b, &c);
   cholmod_free_dense(&b, &c);
   if (x == nullptr) throw SolverError("CHOLMOD could not solve the normal equations");

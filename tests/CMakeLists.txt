@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB SHELLMORPH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(shellmorph_tests ${SHELLMORPH_TEST_SOURCES})
 target_link_libraries(shellmorph_tests PRIVATE shellmorph_lib GTest::gtest GTest::gtest_main
-                      TinyGLTF::TinyGLTF)
+                      TinyGLTF::TinyGLTF ${CMAKE_DL_LIBS})
 target_include_directories(shellmorph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shellmorph_tests PRIVATE
   SHELLMORPH_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"

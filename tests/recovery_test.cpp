@@ -46,12 +46,11 @@ TEST(Recovery, EasyFramesNeedNoRestart) {
 
 TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
   // Pulling a side out by half the box in one frame, with one or two
-  // iterations a solve and no continuations: even 1/64 of the step does not
-  // converge from the
-  // start, so only restarts get the frame through. Once a few substeps are
-  // solved, the polynomial extrapolation through them starts the next ones
-  // close enough for one iteration (with one iteration a solve: 2 of the 64
-  // deepest substeps restarted; every one of them with the line alone).
+  // iterations a solve, no continuations and no extrapolation: even 1/64 of
+  // the step does not converge from the last state, so only restarts get
+  // the frame through (every one of the 64 deepest substeps). With
+  // extrapolation the line through the last state and the end keyframe
+  // starts the substeps close enough to need no restart.
   InterpolationOptions reference;
   reference.frames = 3;
   const Interpolation expected = interpolate(unit_box(), pulled_box(), kLeftFace, reference);
@@ -59,6 +58,7 @@ TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
     InterpolationOptions options = reference;
     options.solver.max_iterations = iterations;
     options.continuations = 0;
+    options.extrapolate = false;
     const Interpolation result = interpolate(unit_box(), pulled_box(), kLeftFace, options);
     ASSERT_EQ(result.reports.size(), 1u);
     const FrameReport& report = result.reports[0];

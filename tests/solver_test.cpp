@@ -127,32 +127,56 @@ TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
 TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
   // The squashed sphere's residuals stay large: J^T J misses curvature and
   // its steps converge linearly. The steps on the plane of the step and the
-  // last move, built from the measured curvatures, must get there in fewer
-  // iterations. The sphere buckles, into one of several minima (the two
-  // runs need not pick the same one), so each frame is checked to be a
-  // minimum: a strict solve from it (no remaining-decrease test, many
-  // iterations) lowers its energy by less than 1e-6 of it.
+  // last move, built from the measured curvatures, must get to the same
+  // minimum in fewer iterations. One solve each from the rest shape, with
+  // and without them, at times where both reach the same minimum (at others
+  // the sphere buckles into different ones; measured: 26 against 42, 36
+  // against 45, 26 against 29 iterations).
+  const TriangleMesh sphere = icosphere(3);
+  const TriangleMesh squashed = squashed_to_60_percent(sphere);
+  const InterpolationOptions defaults;
+  const ShellModel model(sphere, {&squashed}, defaults.stiffness);
+  const std::vector<bool> free_vertices(sphere.vertex_count(), false);
+  int iterations_with = 0, iterations_without = 0, subspace_steps = 0;
+  for (const double t : {0.15, 0.2, 0.5}) {
+    double energy[2];
+    for (const bool subspace : {true, false}) {
+      SolverOptions options;
+      options.subspace = subspace;
+      options.max_iterations = 1000;
+      FrameSolver solver(model, free_vertices, 2.0, options);
+      std::vector<Vec3> positions = sphere.positions;
+      const FrameResult r = solver.solve(model.targets({t}), positions);
+      EXPECT_TRUE(r.converged) << "t = " << t << ": " << r.reason;
+      energy[subspace] = r.final_energy;
+      (subspace ? iterations_with : iterations_without) += r.iterations;
+      if (subspace)
+        subspace_steps += r.subspace_steps;
+      else
+        EXPECT_EQ(r.subspace_steps, 0);
+    }
+    EXPECT_NEAR(energy[1], energy[0], 1e-6 * energy[0]) << "t = " << t;
+  }
+  EXPECT_GT(subspace_steps, 0);
+  EXPECT_LT(iterations_with, 0.85 * iterations_without);
+}
+
+TEST(Solver, InterpolationWithSubspaceStepsReachesMinima) {
+  // Across a whole interpolation of the squashed sphere, each frame solved
+  // with subspace steps is a minimum: a strict solve from it (no
+  // remaining-decrease test, many iterations) lowers its energy by less than
+  // 1e-6 of it.
   const TriangleMesh sphere = icosphere(3);
   const TriangleMesh squashed = squashed_to_60_percent(sphere);
   InterpolationOptions options;
   options.frames = 8;
   const Interpolation with = interpolate(sphere, squashed, {}, options);
-  options.solver.subspace = false;
-  const Interpolation without = interpolate(sphere, squashed, {}, options);
-  ASSERT_EQ(with.reports.size(), without.reports.size());
-  int iterations_with = 0, iterations_without = 0, subspace_steps = 0;
-  for (size_t k = 0; k < with.reports.size(); ++k) {
-    const FrameResult& a = with.reports[k].solve;
-    const FrameResult& b = without.reports[k].solve;
-    EXPECT_TRUE(a.converged && b.converged) << "frame " << k + 1;
-    EXPECT_EQ(b.subspace_steps, 0);
-    iterations_with += a.iterations;
-    iterations_without += b.iterations;
-    subspace_steps += a.subspace_steps;
+  int subspace_steps = 0;
+  for (const FrameReport& report : with.reports) {
+    EXPECT_TRUE(report.solve.converged) << "frame " << report.frame;
+    subspace_steps += report.solve.subspace_steps;
   }
   EXPECT_GT(subspace_steps, 0);
-  EXPECT_LT(iterations_with, 0.8 * iterations_without);
-
   const ShellModel model(sphere, {&squashed}, options.stiffness);
   SolverOptions strict;
   strict.remaining_tolerance = 0;

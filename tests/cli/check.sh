@@ -124,10 +124,10 @@ check "the samples need no note (nothing on stderr)" \
   -- "$SHELLMORPH" interpolate "$BOX" "$PULLED" --frames 3 -o "$OUT/plain.glb"
 run_command "$SHELLMORPH" interpolate "$BOX" "$PULLED" --frames 3 -o "$OUT/plain.glb"
 check "  ... stderr empty" -- test ! -s "$ERR_FILE"
-# Two iterations a solve and no continuations: only substeps and a damped
+# One iteration a solve and no continuations: only substeps and a damped
 # restart get frame 1 through, and the note says so.
 run_command "$SHELLMORPH" interpolate "$BOX" "$PULLED" --pins "$SAMPLES/box_pins.txt" --frames 3 \
-  --max-iterations 2 --continuations 0 -o "$OUT/restarted.glb"
+  --max-iterations 1 --continuations 0 -o "$OUT/restarted.glb"
 check "a damped restart: exit 0 and the substeps note counts it ($(head -c 160 "$ERR_FILE"))" -- \
   bash -c "[[ $RC -eq 0 ]] && grep -q '^note: frame 1 was solved in substeps .*; 1 damped restart in frame 1)' '$ERR_FILE'"
 
