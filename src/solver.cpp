@@ -32,15 +32,17 @@ class ScopedTimer {
 //! Conjugate-gradient iterations of a step after which the next step
 //! refactors instead of reusing the factor, and the most a step may take
 //! before it gives up and refactors. One iteration (a multiplication and two
-//! triangular solves) costs about 1/24 of a numeric factorization at 10k
-//! vertices and 1/26 to 1/31 at 100k (bench/scale.sh), so up to 20 or 30 of
-//! them cost less than refactoring, which the step after would need anyway.
-//! Measured on the 100k-vertex tube bent by 180 degrees, its first 6 of 24
-//! frames: 1.33 factorizations a frame instead of 2.00 with the former 6 and
-//! 12; those frames start farthest off and take 12 to 24 iterations a step,
-//! later ones 3 or 4.
-constexpr int kRefactorAfter = 20;
-constexpr int kMaxConjugateGradients = 30;
+//! triangular solves) costs about 1/7 of a numeric factorization at 10k
+//! vertices and 1/20 at 100k (bench/scale.sh, since CHOLMOD's OpenMP
+//! regions run serially: sparse_cholesky.cpp). Measured, 24 frames, with
+//! these against the former 20 and 30 (tuned when an iteration cost 1/24
+//! to 1/31): conjugate-gradient iterations 107 -> 77 on the 10k-vertex
+//! tube bent by 180 degrees (23 factorizations both), 366 -> 310 on the
+//! twisted camel (24 -> 25 factorizations), 83 -> 55 on the finger pair
+//! (22 -> 23); the 100k-vertex tube 259 -> 200 (24 -> 26), 128 s against
+//! 130 s in all.
+constexpr int kRefactorAfter = 8;
+constexpr int kMaxConjugateGradients = 12;
 
 //! An accepted step whose actual decrease exceeds the predicted one by this
 //! factor is tried at twice, four times... its length, up to
