@@ -22,7 +22,9 @@ namespace {
 //! is the BLAS's (OPENBLAS_NUM_THREADS). The OpenMP runtime is the one
 //! CHOLMOD was linked with, found at run time; without one there is nothing
 //! to do. The setting is restored afterwards, so other OpenMP users in the
-//! process (Ceres's reference solvers) keep theirs.
+//! process (Ceres's reference solvers) keep theirs. It is process-wide:
+//! shellmorph calls CHOLMOD from one thread only; concurrent factorizations
+//! in several threads could restore each other's saved value.
 class SerialOpenMpRegions {
  public:
   SerialOpenMpRegions() {
