@@ -50,7 +50,8 @@ TEST(Recovery, DampedRestartSolvesWhatSubstepsCannot) {
   // the step does not converge from the last state, so only restarts get
   // the frame through (every one of the 64 deepest substeps). With
   // extrapolation the line through the last state and the end keyframe
-  // starts the substeps close enough to need no restart.
+  // starts the substeps close enough to need no restart with two iterations
+  // a solve, and one with one (tests/cli/check.sh).
   InterpolationOptions reference;
   reference.frames = 3;
   const Interpolation expected = interpolate(unit_box(), pulled_box(), kLeftFace, reference);
