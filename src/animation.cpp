@@ -228,7 +228,7 @@ class Stepper {
     std::vector<Vec3> best;
     double lowest = std::numeric_limits<double>::quiet_NaN();
     for (bool through_end : {false, true})
-      for (size_t points = 1; points <= std::min(history_.size(), kHistory); ++points) {
+      for (size_t points = 1; points <= history_.size(); ++points) {  // at most kHistory
         std::vector<Vec3> x = extrapolated(t, points, through_end);
         const double energy = shell_energy(segment_.model(), targets, x).total();
         // A finite energy beats a collapsed (non-finite) start.
