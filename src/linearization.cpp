@@ -1,6 +1,7 @@
 #include "linearization.h"
 
 #include "cost_functions.h"
+#include "errors.h"
 #include "parallel.h"
 
 #include <algorithm>
@@ -98,6 +99,13 @@ struct ShellLinearization::Impl {
   std::vector<double> curvature;
   bool second_order = false;             //!< add the curvature terms to J^T J
   std::vector<double> volume_residuals;  //!< per volume block, from the last evaluation
+  //! Per local block, for multiply(): J_b p, and for a stretched edge k P
+  //! (p_j - p_i), P = I - n n^T (the second-order term's part of the product).
+  std::vector<double> block_products;
+  //! Per local block, its slots' block columns (-1: fixed or no such
+  //! slot), packed for multiply(); the edge blocks come first.
+  std::vector<std::array<int, 4>> block_columns;
+  int edge_blocks = 0;
 
   //! J_alpha: column i is dr/dalpha_i = -w delta_i, per local block
   //! (local_weight_columns[i]) and per volume block (volume_weight_columns[i]).
@@ -137,7 +145,16 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
       });
   for (LocalBlock& block : local)
     for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
+  block_columns.assign(local.size(), {-1, -1, -1, -1});
+  for (size_t b = 0; b < local.size(); ++b)
+    std::copy(local[b].unknown.begin(), local[b].unknown.begin() + local[b].size,
+              block_columns[b].begin());
+  while (edge_blocks < static_cast<int>(local.size()) && local[edge_blocks].edge) ++edge_blocks;
+  if (std::any_of(local.begin() + edge_blocks, local.end(),
+                  [](const LocalBlock& block) { return block.edge; }))
+    throw SolverError("internal: the edge blocks do not come first (make_cost_blocks)");
   residuals.resize(local.size());
+  block_products.resize(4 * local.size());
   curvature.assign(local.size(), 0.0);
   jacobians.resize(12 * local.size());
   evaluated.resize(local.size());
@@ -418,12 +435,95 @@ double ShellLinearization::linearize(const std::vector<Vec3>& x, double* hessian
   if (!impl_->evaluate_blocks(x, true)) return kInfinity;
   gradient.resize(unknowns());
   volume_rows.resize(unknowns(), volume_count());
-  impl_->assemble_hessian(hessian);
+  if (hessian != nullptr) impl_->assemble_hessian(hessian);
   impl_->assemble_gradient(gradient);
   const double energy = impl_->sum_local_energy() + impl_->add_volumes(x, &gradient, &volume_rows);
   if (!std::isfinite(energy)) return kInfinity;
   if (weights != nullptr) impl_->assemble_weights(volume_rows, *weights);
   return energy;
+}
+
+void ShellLinearization::assemble(double* hessian) const { impl_->assemble_hessian(hessian); }
+
+// Two passes, like the gradient: each block's J_b p (and a stretched edge's
+// second-order part) first, then each column gathers its blocks'
+// contributions in block order. One thread: the product is bound by memory,
+// and a second thread made it slower (0.26 ms instead of 0.16 ms on the
+// 2.5k-vertex sphere, 0.9 ms either way on the camel).
+void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out) {
+  Impl& m = *impl_;
+  out.resize(unknowns());
+  const bool terms = m.second_order;
+  for (int b = 0; b < static_cast<int>(m.local.size()); ++b) {
+    const std::array<int, 4>& columns = m.block_columns[b];
+    const double* jacobian = &m.jacobians[12 * b];
+    double* product = &m.block_products[4 * b];
+    double s = 0;
+    for (int slot = 0; slot < 4; ++slot) {
+      const int u = columns[slot];
+      if (u < 0) continue;
+      const double* ps = p.data() + 3 * u;
+      const double* j = jacobian + 3 * slot;
+      s += j[0] * ps[0] + j[1] * ps[1] + j[2] * ps[2];
+    }
+    product[0] = s;
+    if (b >= m.edge_blocks) continue;
+    const double k = terms ? m.curvature[b] : 0.0;
+    if (k == 0) {
+      product[1] = product[2] = product[3] = 0;
+      continue;
+    }
+    // k P (p_j - p_i), P = I - n n^T; a fixed vertex does not move.
+    double across[3] = {0, 0, 0};
+    for (int slot = 0; slot < 2; ++slot) {
+      const int u = columns[slot];
+      if (u < 0) continue;
+      for (int d = 0; d < 3; ++d) across[d] += (slot == 1 ? 1.0 : -1.0) * p[3 * u + d];
+    }
+    const double* n = columns[1] >= 0 ? jacobian + 3 : jacobian;
+    const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    const double along = (n[0] * across[0] + n[1] * across[1] + n[2] * across[2]) / nn;
+    for (int d = 0; d < 3; ++d) product[1 + d] = k * (across[d] - along * n[d]);
+  }
+  for (int u = 0; u < m.columns; ++u) {
+    double sum[3] = {0, 0, 0};
+    for (int e = m.gradient_gather.start[u]; e < m.gradient_gather.start[u + 1]; ++e) {
+      const Contribution& contribution = m.gradient_gather.entries[e];
+      const double* product = &m.block_products[4 * contribution.block];
+      const double* j = &m.jacobians[12 * contribution.block + 3 * contribution.part];
+      for (int d = 0; d < 3; ++d) sum[d] += product[0] * j[d];
+      if (contribution.block < m.edge_blocks) {
+        // +k P (p_j - p_i) at j (slot 1), the negative at i.
+        const double sign = contribution.part == 1 ? 1.0 : -1.0;
+        for (int d = 0; d < 3; ++d) sum[d] += sign * product[1 + d];
+      }
+    }
+    for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
+  }
+}
+
+void ShellLinearization::hessian_diagonal(std::vector<double>& out) const {
+  const Impl& m = *impl_;
+  out.resize(unknowns());
+  parallel_for(m.columns, m.threads, [&](int begin, int end) {
+    for (int u = begin; u < end; ++u) {
+      double sum[3] = {0, 0, 0};
+      for (int e = m.gradient_gather.start[u]; e < m.gradient_gather.start[u + 1]; ++e) {
+        const Contribution& contribution = m.gradient_gather.entries[e];
+        const LocalBlock& block = m.local[contribution.block];
+        const double* jacobian = &m.jacobians[12 * contribution.block];
+        const double* j = jacobian + 3 * contribution.part;
+        const double k = m.second_order && block.edge ? m.curvature[contribution.block] : 0.0;
+        const double* n = block.unknown[1] >= 0 ? jacobian + 3 : jacobian;
+        const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+        for (int d = 0; d < 3; ++d) {
+          sum[d] += j[d] * j[d];
+          if (k != 0) sum[d] += k * (1.0 - n[d] * n[d] / nn);
+        }
+      }
+      for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
+    }
+  });
 }
 
 const Eigen::MatrixXd& ShellLinearization::weight_gram() const { return impl_->weight_gram; }

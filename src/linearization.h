@@ -55,11 +55,27 @@ class ShellLinearization {
   double energy(const std::vector<Vec3>& x);
 
   //! E(x) and its linearization: J^T J of the local blocks into `hessian`
-  //! (pattern order), J^T r into `gradient`, the volume blocks' rows of J into
-  //! the columns of `volume_rows`, and, if `weights` is given, the parts that
-  //! involve the example weights. Infinity as for energy().
+  //! (pattern order) unless it is null, J^T r into `gradient`, the volume
+  //! blocks' rows of J into the columns of `volume_rows`, and, if `weights` is
+  //! given, the parts that involve the example weights. Infinity as for
+  //! energy(). The blocks' Jacobians are kept for assemble(), multiply() and
+  //! hessian_diagonal() until the next linearize().
   double linearize(const std::vector<Vec3>& x, double* hessian, Eigen::VectorXd& gradient,
                    Eigen::MatrixXd& volume_rows, WeightLinearization* weights = nullptr);
+
+  //! The last linearization's J^T J of the local blocks (with the
+  //! second-order terms when on) into `hessian`, pattern order: what
+  //! linearize() writes there. Assembling costs 1/6 of a numeric
+  //! factorization on the 9,770-vertex camel (1/20 on a 10k tube), so a
+  //! solver that factors only now and then assembles only then.
+  void assemble(double* hessian) const;
+
+  //! That matrix times p, from the blocks' Jacobians, without assembling it;
+  //! the sums are taken in a fixed order whatever the thread count.
+  void multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out);
+
+  //! That matrix's diagonal, without assembling it.
+  void hessian_diagonal(std::vector<double>& out) const;
 
   //! J_alpha^T J_alpha: examples x examples, the same for every x and alpha.
   const Eigen::MatrixXd& weight_gram() const;

@@ -77,6 +77,10 @@ struct FrameSolver::Impl {
   ShellLinearization linearization;
   int unknowns = 0;
   std::unique_ptr<SparseCholesky> cholesky;  //!< J^T J of the local blocks; none if no unknowns
+  //! cholesky's values hold the current linearization's J^T J: it is
+  //! assembled only when a factorization needs it (multiply() works from the
+  //! Jacobians).
+  bool assembled = false;
   std::vector<double> undamped_diagonal;
   Eigen::VectorXd damping_scale;  //!< D: the floored diagonal of J^T J
   //! The factor holds J^T J + damping D of some earlier linearization: good
@@ -156,10 +160,21 @@ Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
   return y;
 }
 
-// (J^T J + damping D) p, with J^T J = the local part + U U^T.
+// (J^T J + damping D) p, with J^T J = the local part + U U^T. The local
+// part is assembled only for a factorization; the other products are taken
+// from the blocks' Jacobians (ShellLinearization::multiply). Measured on the
+// twisted camel, in one run: assembling costs 11.7 ms, a product from the
+// assembled matrix 0.59 ms, one from the Jacobians 0.9 ms; its 108
+// linearizations in 24 frames need 25 factorizations and 417 products. On
+// the 2.5k-vertex sphere: 1.9 ms, 0.16 ms and 0.16 ms.
 Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double damping) {
   if (unknowns == 0) return p;
-  Eigen::VectorXd y = cholesky->multiply(p) + damping * damping_scale.cwiseProduct(p);
+  Eigen::VectorXd y;
+  if (assembled)
+    y = cholesky->multiply(p);  // the same matrix, a sparse product half as dear
+  else
+    linearization.multiply(p, y);
+  y += damping * damping_scale.cwiseProduct(p);
   if (volume_rows.cols() > 0) y += volume_rows * (volume_rows.transpose() * p);
   return y;
 }
@@ -280,11 +295,17 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   FrameResult result;
   auto timed_evaluate = [&](const std::vector<Vec3>& x, bool with_linearization) {
     ScopedTimer timer(result.evaluation_seconds);
-    return with_linearization ? linearization.linearize(x, cholesky ? cholesky->values() : nullptr,
-                                                        gradient, volume_rows, weight_terms)
-                              : linearization.energy(x);
+    if (!with_linearization) return linearization.energy(x);
+    assembled = false;
+    return linearization.linearize(x, nullptr, gradient, volume_rows, weight_terms);
   };
+  // The matrix is assembled (evaluation time) and then factored.
   auto timed_factorize = [&](double damping) {
+    if (!assembled) {
+      ScopedTimer timer(result.evaluation_seconds);
+      linearization.assemble(cholesky->values());
+      assembled = true;
+    }
     ScopedTimer timer(result.factorization_seconds);
     return factorize(damping);
   };
@@ -304,9 +325,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   damping_scale.resize(unknowns);
   auto save_diagonal = [&] {
     if (unknowns == 0) return;  // only alpha is unknown
-    const double* values = cholesky->values();
-    const std::vector<int>& diagonal = linearization.diagonal();
-    for (int i = 0; i < unknowns; ++i) undamped_diagonal[i] = values[diagonal[i]];
+    linearization.hessian_diagonal(undamped_diagonal);
     const double largest = *std::max_element(undamped_diagonal.begin(), undamped_diagonal.end());
     const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
     for (int i = 0; i < unknowns; ++i) damping_scale[i] = std::max(undamped_diagonal[i], floor);

@@ -2,7 +2,8 @@
 // central differences: J_alpha^T r is dE/dalpha, J_x^T J_alpha the change of
 // J_x^T r with alpha (J_x does not depend on alpha), J_alpha^T J_alpha the
 // change of J_alpha^T r. And the matrix with the edges' second-order terms
-// against central differences of the gradient.
+// against central differences of the gradient, and its products and
+// diagonal taken without assembling it against the assembled matrix.
 
 #include "linearization.h"
 #include "test_meshes.h"
@@ -160,6 +161,55 @@ TEST(Linearization, SecondOrderTermsOfStretchedEdgesMatchTheHessian) {
       EXPECT_GT((gauss_newton - hessian_p).norm(), 1e3 * tolerance);
     }
   }
+}
+
+// The solver factors only now and then, so it assembles J^T J only then and
+// takes its other products from the blocks' Jacobians: they must be the
+// assembled matrix's, with and without the second-order terms, with pinned
+// vertices, and after energy evaluations elsewhere (which overwrite the
+// residuals but not the Jacobians).
+TEST(Linearization, ProductsAndDiagonalWithoutAssemblyMatchTheAssembledMatrix) {
+  const TriangleMesh box = grid_box(3);
+  TriangleMesh pulled = box;
+  for (Vec3& p : pulled.positions) p = Vec3(1.3 * p.x(), 0.9 * p.y(), p.z() + 0.2 * p.x() * p.y());
+  const ShellModel model(box, {&pulled}, Stiffness{});
+  std::vector<bool> fixed(box.vertex_count(), false);
+  fixed[0] = fixed[7] = true;
+  ShellLinearization linearization(model, fixed, 3);
+  linearization.set_targets(model.targets({0.6}));
+  std::vector<Vec3> x = box.positions;
+  for (size_t v = 0; v < x.size(); ++v)
+    x[v] += 0.05 * Vec3(std::sin(1.0 + v), std::cos(2.0 * v), std::sin(0.5 * v));
+  Eigen::VectorXd p(linearization.unknowns());
+  for (int i = 0; i < p.size(); ++i) p[i] = std::cos(0.3 + 1.7 * i);
+  std::vector<double> values(linearization.row_index().size());
+  std::vector<double> later(values.size(), -1.0);
+  Eigen::VectorXd gradient, other_gradient, product;
+  Eigen::MatrixXd volume_rows, other_rows;
+  for (const bool second_order : {false, true}) {
+    linearization.set_second_order(second_order);
+    linearization.linearize(x, values.data(), gradient, volume_rows);
+    const Eigen::VectorXd expected = multiply_upper(linearization, values, p);
+    std::vector<double> diagonal;
+    linearization.linearize(x, nullptr, other_gradient, other_rows);
+    EXPECT_EQ(other_gradient, gradient);
+    std::vector<Vec3> elsewhere = x;
+    elsewhere[3] += Vec3(0.1, 0, 0);
+    ASSERT_TRUE(std::isfinite(linearization.energy(elsewhere)));
+    linearization.multiply(p, product);
+    linearization.hessian_diagonal(diagonal);
+    linearization.assemble(later.data());
+    EXPECT_LT((product - expected).norm(), 1e-13 * expected.norm()) << second_order;
+    ASSERT_EQ(diagonal.size(), static_cast<size_t>(linearization.unknowns()));
+    for (int i = 0; i < linearization.unknowns(); ++i)
+      EXPECT_NEAR(diagonal[i], values[linearization.diagonal()[i]], 1e-13 * std::abs(diagonal[i]));
+    EXPECT_EQ(later, values) << second_order;
+  }
+  // The second-order terms are there to be matched: some edges are stretched.
+  std::vector<double> without(values.size());
+  linearization.set_second_order(false);
+  linearization.linearize(x, without.data(), gradient, volume_rows);
+  EXPECT_NE(without, values);
 }
 
 }  // namespace

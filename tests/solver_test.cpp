@@ -129,16 +129,16 @@ TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
   // its steps converge linearly. The steps on the plane of the step and the
   // last move, built from the measured curvatures, must get to the same
   // minimum in fewer iterations. One solve each from the rest shape, with
-  // and without them, at times where both reach the same minimum (at others
-  // the sphere buckles into different ones; measured: 26 against 42, 36
-  // against 45, 26 against 29 iterations).
+  // and without them, at times where both reach the same minimum (at others,
+  // 0.1, 0.2 and 0.3 for one, the sphere buckles into different ones;
+  // measured: 28 against 44, 33 against 36, 27 against 30 iterations).
   const TriangleMesh sphere = icosphere(3);
   const TriangleMesh squashed = squashed_to_60_percent(sphere);
   const InterpolationOptions defaults;
   const ShellModel model(sphere, {&squashed}, defaults.stiffness);
   const std::vector<bool> free_vertices(sphere.vertex_count(), false);
   int iterations_with = 0, iterations_without = 0, subspace_steps = 0;
-  for (const double t : {0.15, 0.2, 0.5}) {
+  for (const double t : {0.15, 0.25, 0.5}) {
     double energy[2];
     for (const bool subspace : {true, false}) {
       SolverOptions options;
