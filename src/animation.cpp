@@ -223,14 +223,14 @@ class Stepper {
   //! starts every frame lower (its frame 21 at 0.036 instead of 0.11) but
   //! takes 39.0 instead of 31.8 iterations (3.64 instead of 4.05
   //! factorizations), as a lower start can lie nearer a saddle.
-  std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) const {
+  std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) {
     if (!extrapolate) return extrapolated(t, 1, false);
     std::vector<Vec3> best;
     double lowest = std::numeric_limits<double>::quiet_NaN();
     for (bool through_end : {false, true})
       for (size_t points = 1; points <= history_.size(); ++points) {  // at most kHistory
         std::vector<Vec3> x = extrapolated(t, points, through_end);
-        const double energy = shell_energy(segment_.model(), targets, x).total();
+        const double energy = solver_.energy(targets, x);
         // A finite energy beats a collapsed (non-finite) start.
         if (best.empty() || energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
           lowest = energy;

@@ -510,16 +510,15 @@ void ShellLinearization::hessian_diagonal(std::vector<double>& out) const {
       double sum[3] = {0, 0, 0};
       for (int e = m.gradient_gather.start[u]; e < m.gradient_gather.start[u + 1]; ++e) {
         const Contribution& contribution = m.gradient_gather.entries[e];
-        const LocalBlock& block = m.local[contribution.block];
-        const double* jacobian = &m.jacobians[12 * contribution.block];
+        const int b = contribution.block;
+        const double* jacobian = &m.jacobians[12 * b];
         const double* j = jacobian + 3 * contribution.part;
-        const double k = m.second_order && block.edge ? m.curvature[contribution.block] : 0.0;
-        const double* n = block.unknown[1] >= 0 ? jacobian + 3 : jacobian;
+        for (int d = 0; d < 3; ++d) sum[d] += j[d] * j[d];
+        const double k = m.second_order && b < m.edge_blocks ? m.curvature[b] : 0.0;
+        if (k == 0) continue;
+        const double* n = m.block_columns[b][1] >= 0 ? jacobian + 3 : jacobian;
         const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-        for (int d = 0; d < 3; ++d) {
-          sum[d] += j[d] * j[d];
-          if (k != 0) sum[d] += k * (1.0 - n[d] * n[d] / nn);
-        }
+        for (int d = 0; d < 3; ++d) sum[d] += k * (1.0 - n[d] * n[d] / nn);
       }
       for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
     }

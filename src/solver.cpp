@@ -537,7 +537,8 @@ void add_solve(FrameResult& total, const FrameResult& r, bool first) {
 }
 
 FrameSolver::FrameSolver(const ShellModel& model, const std::vector<bool>& fixed,
-                         double length_scale, const SolverOptions& options) {
+                         double length_scale, const SolverOptions& options)
+    : model_(model) {
   if (options.backend == SolverBackend::shellmorph)
     impl_ = std::make_unique<Impl>(model, fixed, length_scale, options);
   else
@@ -548,6 +549,12 @@ FrameSolver::~FrameSolver() = default;
 
 FrameResult FrameSolver::solve(const ShellQuantities& targets, std::vector<Vec3>& positions) {
   return impl_ ? impl_->solve(targets, positions, nullptr) : reference_->solve(targets, positions);
+}
+
+double FrameSolver::energy(const ShellQuantities& targets, const std::vector<Vec3>& positions) {
+  if (!impl_) return shell_energy(model_, targets, positions).total();
+  impl_->linearization.set_targets(targets);
+  return impl_->linearization.energy(positions);
 }
 
 FrameResult FrameSolver::solve_weights(std::vector<double>& alpha, std::vector<Vec3>& positions) {

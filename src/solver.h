@@ -93,6 +93,11 @@ class FrameSolver {
   //! and the result says why.
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
 
+  //! E(positions) against `targets`, evaluated as solve() evaluates it (on
+  //! the evaluation threads); infinity (or NaN) for a collapsed triangle.
+  //! For choosing among starting shapes.
+  double energy(const ShellQuantities& targets, const std::vector<Vec3>& positions);
+
   //! Minimizes E over the positions and the model's example weights alpha
   //! together (example-driven deformation, DESIGN.md §3), the targets being
   //! model.targets(alpha). Starts from `alpha` (one per example) and
@@ -104,6 +109,7 @@ class FrameSolver {
 
  private:
   struct Impl;
+  const ShellModel& model_;
   std::unique_ptr<Impl> impl_;                   //!< the shellmorph backend
   std::unique_ptr<CeresFrameSolver> reference_;  //!< or a Ceres one
 };
