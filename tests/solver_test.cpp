@@ -253,6 +253,31 @@ TEST(Solver, StopsAtOnceWhenEveryVertexIsFixed) {
   EXPECT_EQ(x, box.positions);
 }
 
+TEST(Solver, EnergyIsTheShellEnergyForEveryBackend) {
+  // first_guess picks its start by FrameSolver::energy: it must be the
+  // model's energy against the targets given, not the last solve's.
+  const TriangleMesh box = grid_box(2);
+  TriangleMesh pulled = box;
+  for (Vec3& p : pulled.positions) p.x() *= 1.4;
+  const ShellModel model(box, {&pulled}, Stiffness{});
+  std::vector<Vec3> x = box.positions;
+  for (size_t v = 0; v < x.size(); ++v) x[v] += 0.02 * Vec3(std::sin(1.0 + v), 0, std::cos(v));
+  for (const SolverBackend backend : {SolverBackend::shellmorph, SolverBackend::ceres_cgnr,
+                                      SolverBackend::ceres_sparse_normal_cholesky}) {
+    SolverOptions options;
+    options.backend = backend;
+    FrameSolver solver(model, std::vector<bool>(box.vertex_count(), false), 1.0, options);
+    std::vector<Vec3> solved = box.positions;
+    solver.solve(model.targets({0.7}), solved);
+    for (const double t : {0.3, 0.9}) {
+      const double expected = shell_energy(model, model.targets({t}), x).total();
+      EXPECT_GT(expected, 0);
+      EXPECT_NEAR(solver.energy(model.targets({t}), x), expected, 1e-12 * expected)
+          << static_cast<int>(backend) << " t = " << t;
+    }
+  }
+}
+
 TEST(Solver, ExampleWeightsMatchStockCeres) {
   // A partial drag of a 3 x 3 box toward its pulled example, weights free:
   // the same alpha and energy as ceres::Solve on the ExampleWeightsCost blocks.
