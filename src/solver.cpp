@@ -163,15 +163,16 @@ Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
 // (J^T J + damping D) p, with J^T J = the local part + U U^T. The local
 // part is assembled only for a factorization; the other products are taken
 // from the blocks' Jacobians (ShellLinearization::multiply). Measured on the
-// twisted camel, in one run: assembling costs 11.7 ms, a product from the
-// assembled matrix 0.59 ms, one from the Jacobians 0.9 ms; its 108
+// twisted camel, in two runs: assembling costs 5.7 to 11.7 ms, a product from
+// the assembled matrix 0.58 ms, one from the Jacobians 0.9 ms; its 108
 // linearizations in 24 frames need 25 factorizations and 417 products. On
-// the 2.5k-vertex sphere: 1.9 ms, 0.16 ms and 0.16 ms.
+// the 2.5k-vertex sphere: 1.9, 0.16 and 0.16 ms. On the 100k-vertex tube
+// 50.7, 7.2 and 17.9 ms, with 4 to 5 products a linearization: about even.
 Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double damping) {
   if (unknowns == 0) return p;
   Eigen::VectorXd y;
   if (assembled)
-    y = cholesky->multiply(p);  // the same matrix, a sparse product half as dear
+    y = cholesky->multiply(p);  // the same matrix; its sparse product is cheaper
   else
     linearization.multiply(p, y);
   y += damping * damping_scale.cwiseProduct(p);
