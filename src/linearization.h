@@ -65,7 +65,7 @@ class ShellLinearization {
 
   //! The last linearization's J^T J of the local blocks (with the
   //! second-order terms when on) into `hessian`, pattern order: what
-  //! linearize() writes there. Assembling costs 1/6 of a numeric
+  //! linearize() writes there. Assembling costs 1/12 to 1/6 of a numeric
   //! factorization on the 9,770-vertex camel (1/20 on a 10k tube), so a
   //! solver that factors only now and then assembles only then.
   void assemble(double* hessian) const;
