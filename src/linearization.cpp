@@ -81,6 +81,23 @@ struct ShellLinearization::Impl {
                      Eigen::MatrixXd* volume_rows);
   void assemble_hessian(double* hessian) const;
   void assemble_gradient(Eigen::VectorXd& gradient) const;
+  //! For each block column u, on `thread_count` threads: out[3u .. 3u+2] =
+  //! the sum, in block order, of what add(contribution, its Jacobian row,
+  //! sum) adds for each of u's blocks. The order is the same for every
+  //! thread count.
+  template <typename Add>
+  void gather_columns(int thread_count, double* out, const Add& add) const {
+    parallel_for(columns, thread_count, [&](int begin, int end) {
+      for (int u = begin; u < end; ++u) {
+        double sum[3] = {0, 0, 0};
+        for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
+          const Contribution& contribution = gradient_gather.entries[e];
+          add(contribution, &jacobians[12 * contribution.block + 3 * contribution.part], sum);
+        }
+        for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
+      }
+    });
+  }
   void build_weight_columns(const ShellModel& model);
   void assemble_weights(const Eigen::MatrixXd& volume_rows, WeightLinearization& out) const;
 
@@ -201,17 +218,10 @@ void ShellLinearization::Impl::assemble_weights(const Eigen::MatrixXd& volume_ro
   out.gradient.resize(k);
   for (int i = 0; i < k; ++i) {
     const std::vector<double>& a = local_weight_columns[i];
-    parallel_for(columns, threads, [&](int begin, int end) {
-      for (int u = begin; u < end; ++u) {
-        double sum[3] = {0, 0, 0};
-        for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
-          const Contribution& contribution = gradient_gather.entries[e];
-          const double* j = &jacobians[12 * contribution.block + 3 * contribution.part];
-          for (int d = 0; d < 3; ++d) sum[d] += a[contribution.block] * j[d];
-        }
-        for (int d = 0; d < 3; ++d) out.cross(3 * u + d, i) = sum[d];
-      }
-    });
+    gather_columns(threads, out.cross.col(i).data(),
+                   [&](const Contribution& contribution, const double* j, double* sum) {
+                     for (int d = 0; d < 3; ++d) sum[d] += a[contribution.block] * j[d];
+                   });
     double g = 0;
     for (size_t b = 0; b < local.size(); ++b) g += a[b] * residuals[b];
     for (size_t c = 0; c < volumes.size(); ++c) {
@@ -388,18 +398,11 @@ void ShellLinearization::Impl::assemble_hessian(double* values) const {
 }
 
 void ShellLinearization::Impl::assemble_gradient(Eigen::VectorXd& gradient) const {
-  parallel_for(columns, threads, [&](int begin, int end) {
-    for (int u = begin; u < end; ++u) {
-      double sum[3] = {0, 0, 0};
-      for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
-        const Contribution& contribution = gradient_gather.entries[e];
-        const double r = residuals[contribution.block];
-        const double* j = &jacobians[12 * contribution.block + 3 * contribution.part];
-        for (int d = 0; d < 3; ++d) sum[d] += r * j[d];
-      }
-      for (int d = 0; d < 3; ++d) gradient[3 * u + d] = sum[d];
-    }
-  });
+  gather_columns(threads, gradient.data(),
+                 [&](const Contribution& contribution, const double* j, double* sum) {
+                   const double r = residuals[contribution.block];
+                   for (int d = 0; d < 3; ++d) sum[d] += r * j[d];
+                 });
 }
 
 ShellLinearization::ShellLinearization(const ShellModel& model, const std::vector<bool>& fixed,
@@ -485,44 +488,32 @@ void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out
     const double along = (n[0] * across[0] + n[1] * across[1] + n[2] * across[2]) / nn;
     for (int d = 0; d < 3; ++d) product[1 + d] = k * (across[d] - along * n[d]);
   }
-  for (int u = 0; u < m.columns; ++u) {
-    double sum[3] = {0, 0, 0};
-    for (int e = m.gradient_gather.start[u]; e < m.gradient_gather.start[u + 1]; ++e) {
-      const Contribution& contribution = m.gradient_gather.entries[e];
-      const double* product = &m.block_products[4 * contribution.block];
-      const double* j = &m.jacobians[12 * contribution.block + 3 * contribution.part];
-      for (int d = 0; d < 3; ++d) sum[d] += product[0] * j[d];
-      if (contribution.block < m.edge_blocks) {
-        // +k P (p_j - p_i) at j (slot 1), the negative at i.
-        const double sign = contribution.part == 1 ? 1.0 : -1.0;
-        for (int d = 0; d < 3; ++d) sum[d] += sign * product[1 + d];
-      }
-    }
-    for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
-  }
+  m.gather_columns(1, out.data(),
+                   [&](const Contribution& contribution, const double* j, double* sum) {
+                     const double* product = &m.block_products[4 * contribution.block];
+                     for (int d = 0; d < 3; ++d) sum[d] += product[0] * j[d];
+                     if (contribution.block < m.edge_blocks) {
+                       // +k P (p_j - p_i) at j (slot 1), the negative at i.
+                       const double sign = contribution.part == 1 ? 1.0 : -1.0;
+                       for (int d = 0; d < 3; ++d) sum[d] += sign * product[1 + d];
+                     }
+                   });
 }
 
 void ShellLinearization::hessian_diagonal(std::vector<double>& out) const {
   const Impl& m = *impl_;
   out.resize(unknowns());
-  parallel_for(m.columns, m.threads, [&](int begin, int end) {
-    for (int u = begin; u < end; ++u) {
-      double sum[3] = {0, 0, 0};
-      for (int e = m.gradient_gather.start[u]; e < m.gradient_gather.start[u + 1]; ++e) {
-        const Contribution& contribution = m.gradient_gather.entries[e];
-        const int b = contribution.block;
-        const double* jacobian = &m.jacobians[12 * b];
-        const double* j = jacobian + 3 * contribution.part;
-        for (int d = 0; d < 3; ++d) sum[d] += j[d] * j[d];
-        const double k = m.second_order && b < m.edge_blocks ? m.curvature[b] : 0.0;
-        if (k == 0) continue;
-        const double* n = m.block_columns[b][1] >= 0 ? jacobian + 3 : jacobian;
-        const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-        for (int d = 0; d < 3; ++d) sum[d] += k * (1.0 - n[d] * n[d] / nn);
-      }
-      for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
-    }
-  });
+  m.gather_columns(m.threads, out.data(),
+                   [&](const Contribution& contribution, const double* j, double* sum) {
+                     for (int d = 0; d < 3; ++d) sum[d] += j[d] * j[d];
+                     const int b = contribution.block;
+                     const double k = m.second_order && b < m.edge_blocks ? m.curvature[b] : 0.0;
+                     if (k == 0) return;
+                     const double* jacobian = &m.jacobians[12 * b];
+                     const double* n = m.block_columns[b][1] >= 0 ? jacobian + 3 : jacobian;
+                     const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+                     for (int d = 0; d < 3; ++d) sum[d] += k * (1.0 - n[d] * n[d] / nn);
+                   });
 }
 
 const Eigen::MatrixXd& ShellLinearization::weight_gram() const { return impl_->weight_gram; }
