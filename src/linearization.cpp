@@ -432,13 +432,11 @@ double ShellLinearization::energy(const std::vector<Vec3>& x) {
   return std::isfinite(energy) ? energy : kInfinity;
 }
 
-double ShellLinearization::linearize(const std::vector<Vec3>& x, double* hessian,
-                                     Eigen::VectorXd& gradient, Eigen::MatrixXd& volume_rows,
-                                     WeightLinearization* weights) {
+double ShellLinearization::linearize(const std::vector<Vec3>& x, Eigen::VectorXd& gradient,
+                                     Eigen::MatrixXd& volume_rows, WeightLinearization* weights) {
   if (!impl_->evaluate_blocks(x, true)) return kInfinity;
   gradient.resize(unknowns());
   volume_rows.resize(unknowns(), volume_count());
-  if (hessian != nullptr) impl_->assemble_hessian(hessian);
   impl_->assemble_gradient(gradient);
   const double energy = impl_->sum_local_energy() + impl_->add_volumes(x, &gradient, &volume_rows);
   if (!std::isfinite(energy)) return kInfinity;

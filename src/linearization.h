@@ -54,20 +54,19 @@ class ShellLinearization {
   //! E(x); infinity when a block cannot be evaluated (a collapsed triangle).
   double energy(const std::vector<Vec3>& x);
 
-  //! E(x) and its linearization: J^T J of the local blocks into `hessian`
-  //! (pattern order) unless it is null, J^T r into `gradient`, the volume
-  //! blocks' rows of J into the columns of `volume_rows`, and, if `weights` is
-  //! given, the parts that involve the example weights. Infinity as for
-  //! energy(). The blocks' Jacobians are kept for assemble(), multiply() and
+  //! E(x) and its linearization: J^T r into `gradient`, the volume blocks'
+  //! rows of J into the columns of `volume_rows`, and, if `weights` is given,
+  //! the parts that involve the example weights. Infinity as for energy().
+  //! The blocks' Jacobians are kept for assemble(), multiply() and
   //! hessian_diagonal() until the next linearize().
-  double linearize(const std::vector<Vec3>& x, double* hessian, Eigen::VectorXd& gradient,
+  double linearize(const std::vector<Vec3>& x, Eigen::VectorXd& gradient,
                    Eigen::MatrixXd& volume_rows, WeightLinearization* weights = nullptr);
 
   //! The last linearization's J^T J of the local blocks (with the
-  //! second-order terms when on) into `hessian`, pattern order: what
-  //! linearize() writes there. Assembling costs 1/12 to 1/6 of a numeric
-  //! factorization on the 9,770-vertex camel (1/20 on a 10k tube), so a
-  //! solver that factors only now and then assembles only then.
+  //! second-order terms when on) into `hessian`, pattern order. Assembling
+  //! costs 1/12 to 1/6 of a numeric factorization on the 9,770-vertex camel
+  //! (1/20 on a 10k tube), so a solver that factors only now and then
+  //! assembles only then.
   void assemble(double* hessian) const;
 
   //! That matrix times p, from the blocks' Jacobians, without assembling it;

@@ -298,7 +298,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     ScopedTimer timer(result.evaluation_seconds);
     if (!with_linearization) return linearization.energy(x);
     assembled = false;
-    return linearization.linearize(x, nullptr, gradient, volume_rows, weight_terms);
+    return linearization.linearize(x, gradient, volume_rows, weight_terms);
   };
   // The matrix is assembled (evaluation time) and then factored.
   auto timed_factorize = [&](double damping) {

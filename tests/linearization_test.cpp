@@ -22,12 +22,11 @@ struct Linearized {
 };
 
 Linearized linearize_at(ShellLinearization& linearization, const ShellModel& model,
-                        const std::vector<Vec3>& x, const std::vector<double>& alpha,
-                        std::vector<double>& hessian) {
+                        const std::vector<Vec3>& x, const std::vector<double>& alpha) {
   linearization.set_targets(model.targets(alpha));
   Linearized out;
   Eigen::MatrixXd volume_rows;
-  out.energy = linearization.linearize(x, hessian.data(), out.gradient, volume_rows, &out.weights);
+  out.energy = linearization.linearize(x, out.gradient, volume_rows, &out.weights);
   return out;
 }
 
@@ -45,13 +44,12 @@ TEST(Linearization, ExampleWeightTermsMatchCentralDifferences) {
   std::vector<bool> fixed(box.vertex_count(), false);
   fixed[0] = fixed[5] = true;
   ShellLinearization linearization(model, fixed, 2);
-  std::vector<double> hessian(linearization.row_index().size());
 
   std::vector<Vec3> x = box.positions;
   for (size_t v = 0; v < x.size(); ++v)
     x[v] += 0.03 * Vec3(std::sin(1.0 + v), std::cos(2.0 * v), std::sin(0.5 * v));
   const std::vector<double> alpha = {0.3, 0.6};
-  const Linearized at = linearize_at(linearization, model, x, alpha, hessian);
+  const Linearized at = linearize_at(linearization, model, x, alpha);
   ASSERT_TRUE(std::isfinite(at.energy));
   ASSERT_EQ(at.weights.cross.rows(), linearization.unknowns());
   ASSERT_EQ(at.weights.cross.cols(), 2);
@@ -61,8 +59,8 @@ TEST(Linearization, ExampleWeightTermsMatchCentralDifferences) {
     std::vector<double> up = alpha, down = alpha;
     up[i] += h;
     down[i] -= h;
-    const Linearized plus = linearize_at(linearization, model, x, up, hessian);
-    const Linearized minus = linearize_at(linearization, model, x, down, hessian);
+    const Linearized plus = linearize_at(linearization, model, x, up);
+    const Linearized minus = linearize_at(linearization, model, x, down);
     const double de = (plus.energy - minus.energy) / (2 * h);
     EXPECT_NEAR(at.weights.gradient[i], de, 1e-6 * std::max(1.0, std::abs(de))) << i;
     const Eigen::VectorXd dg = (plus.gradient - minus.gradient) / (2 * h);
@@ -131,14 +129,14 @@ TEST(Linearization, SecondOrderTermsOfStretchedEdgesMatchTheHessian) {
     return y;
   };
   auto gradient_at = [&](const std::vector<Vec3>& x) {
-    std::vector<double> scratch(values.size());
     Eigen::VectorXd g;
-    linearization.linearize(x, scratch.data(), g, volume_rows);
+    linearization.linearize(x, g, volume_rows);
     return g;
   };
   auto matrix_times_p = [&](const std::vector<Vec3>& x, bool second_order) {
     linearization.set_second_order(second_order);
-    linearization.linearize(x, values.data(), gradient, volume_rows);
+    linearization.linearize(x, gradient, volume_rows);
+    linearization.assemble(values.data());
     linearization.set_second_order(false);
     return multiply_upper(linearization, values, p);
   };
@@ -184,15 +182,14 @@ TEST(Linearization, ProductsAndDiagonalWithoutAssemblyMatchTheAssembledMatrix) {
   for (int i = 0; i < p.size(); ++i) p[i] = std::cos(0.3 + 1.7 * i);
   std::vector<double> values(linearization.row_index().size());
   std::vector<double> later(values.size(), -1.0);
-  Eigen::VectorXd gradient, other_gradient, product;
-  Eigen::MatrixXd volume_rows, other_rows;
+  Eigen::VectorXd gradient, product;
+  Eigen::MatrixXd volume_rows;
   for (const bool second_order : {false, true}) {
     linearization.set_second_order(second_order);
-    linearization.linearize(x, values.data(), gradient, volume_rows);
+    linearization.linearize(x, gradient, volume_rows);
+    linearization.assemble(values.data());
     const Eigen::VectorXd expected = multiply_upper(linearization, values, p);
     std::vector<double> diagonal;
-    linearization.linearize(x, nullptr, other_gradient, other_rows);
-    EXPECT_EQ(other_gradient, gradient);
     std::vector<Vec3> elsewhere = x;
     elsewhere[3] += Vec3(0.1, 0, 0);
     ASSERT_TRUE(std::isfinite(linearization.energy(elsewhere)));
@@ -208,7 +205,8 @@ TEST(Linearization, ProductsAndDiagonalWithoutAssemblyMatchTheAssembledMatrix) {
   // The second-order terms are there to be matched: some edges are stretched.
   std::vector<double> without(values.size());
   linearization.set_second_order(false);
-  linearization.linearize(x, without.data(), gradient, volume_rows);
+  linearization.linearize(x, gradient, volume_rows);
+  linearization.assemble(without.data());
   EXPECT_NE(without, values);
 }
 
