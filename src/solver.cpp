@@ -62,7 +62,9 @@ struct FrameSolver::Impl {
 
   bool factorize(double damping);
   void prepare_preconditioner();
-  Eigen::VectorXd precondition(const Eigen::VectorXd& r);
+  //! rounded: with the factor rounded to single precision (faster; for the
+  //! conjugate gradients, which do not need it exact).
+  Eigen::VectorXd precondition(const Eigen::VectorXd& r, bool rounded = false);
   Eigen::VectorXd multiply(const Eigen::VectorXd& p, double damping);
   bool conjugate_gradients(double damping, Eigen::VectorXd& step, int& iterations);
   bool weight_step(double damping, Eigen::VectorXd& step, Eigen::VectorXd& alpha_step);
@@ -152,9 +154,9 @@ void FrameSolver::Impl::prepare_preconditioner() {
                       volume_rows.transpose() * factor_solved_rows);
 }
 
-Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r) {
+Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r, bool rounded) {
   if (unknowns == 0) return r;  // only alpha is unknown: nothing to precondition
-  Eigen::VectorXd y = cholesky->solve(r);
+  Eigen::VectorXd y = rounded ? cholesky->solve_rounded(r) : cholesky->solve(r).col(0);
   if (volume_rows.cols() > 0)
     y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
   return y;
@@ -200,7 +202,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   const Eigen::VectorXd b = -gradient;
   const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
-  Eigen::VectorXd r = b, z = precondition(r), p = z;
+  Eigen::VectorXd r = b, z = precondition(r, true), p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
@@ -208,7 +210,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
     step += alpha * p;
     r -= alpha * q;
     if (!(r.norm() > limit)) return std::isfinite(alpha);
-    z = precondition(r);
+    z = precondition(r, true);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;

@@ -3,6 +3,8 @@
 // the constructor; every factorization after that is numeric only.
 #pragma once
 
+#include "rounded_factor.h"
+
 #include <Eigen/Core>
 
 #include <memory>
@@ -29,6 +31,16 @@ class SparseCholesky {
   bool factorize();
   //! A^-1 rhs with the last factor, column by column.
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs);
+  //! A^-1 rhs with the last factor rounded to single precision (a relative
+  //! error of about 1e-7 times the condition number): for preconditioning,
+  //! where it is as good and takes about half the time, the triangular
+  //! solves being bound by reading the factor. The rounded copy is made on
+  //! the first call after a factorization. The sums are taken in a fixed
+  //! order, so the result is the same on every call. With a factor CHOLMOD
+  //! did not make supernodal (it always is here), the exact solve.
+  //! `kernel` is for tests (RoundedFactor).
+  Eigen::VectorXd solve_rounded(const Eigen::VectorXd& rhs,
+                                RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
   //! A p with the current values (both triangles).
   Eigen::VectorXd multiply(const Eigen::VectorXd& p);
 
@@ -36,6 +48,10 @@ class SparseCholesky {
   struct Cholmod;
   int size_;
   std::unique_ptr<Cholmod> cholmod_;
+  RoundedFactor rounded_;
+  //! none: rounded_ does not hold the last factorization (yet); unusable:
+  //! it does, but its solves are too far off.
+  enum class Rounded { none, usable, unusable } rounded_state_ = Rounded::none;
 };
 
 }  // namespace shellmorph

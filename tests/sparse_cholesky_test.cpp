@@ -50,6 +50,100 @@ TEST(SparseCholesky, SolvesAndMultipliesLikeTheDenseMatrix) {
   EXPECT_LT((cholesky.multiply(p) - a * p).norm(), 1e-12 * (a * p).norm());
 }
 
+//! The upper triangle of the 5-point Laplacian of an n x n grid plus
+//! `shift` times the identity: METIS orders it into supernodes of many
+//! columns. With `free_boundary` the diagonal is the vertex's number of
+//! neighbours, so that the constant vector is in the null space of the
+//! Laplacian and the matrix has a condition number of about 8 / shift.
+struct GridLaplacian {
+  int size;
+  std::vector<int> column_start, row_index;
+  std::vector<double> values;
+  GridLaplacian(int n, double shift, bool free_boundary = false) : size(n * n) {
+    column_start.push_back(0);
+    for (int c = 0; c < size; ++c) {
+      const int x = c % n, y = c / n;
+      if (y > 0) {  // rows in increasing order
+        row_index.push_back(c - n);
+        values.push_back(-1);
+      }
+      if (x > 0) {
+        row_index.push_back(c - 1);
+        values.push_back(-1);
+      }
+      row_index.push_back(c);
+      const int neighbours = (x > 0) + (x < n - 1) + (y > 0) + (y < n - 1);
+      values.push_back((free_boundary ? neighbours : 4) + shift);
+      column_start.push_back(static_cast<int>(row_index.size()));
+    }
+  }
+};
+
+void factor(SparseCholesky& cholesky, const GridLaplacian& g) {
+  std::copy(g.values.begin(), g.values.end(), cholesky.values());
+  ASSERT_TRUE(cholesky.factorize());
+}
+
+TEST(SparseCholesky, RoundedSolveIsTheSolveToSinglePrecisionWithTheLatestFactor) {
+  GridLaplacian g(40, 0.5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  factor(cholesky, g);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+  Eigen::VectorXd exact = cholesky.solve(rhs);
+  // The first call after a factorization checks the rounded factor and
+  // returns the exact solve; the later ones are rounded.
+  EXPECT_EQ(cholesky.solve_rounded(rhs), exact);
+  Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
+  EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
+  EXPECT_GT((rounded - exact).norm(), 0.0) << "not rounded at all?";
+  EXPECT_EQ(cholesky.solve_rounded(rhs), rounded) << "the same bits on every call";
+  // A new factorization (another shift) makes a new rounded copy.
+  factor(cholesky, GridLaplacian(40, 2.0));
+  exact = cholesky.solve(rhs);
+  EXPECT_EQ(cholesky.solve_rounded(rhs), exact);
+  rounded = cholesky.solve_rounded(rhs);
+  EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
+  EXPECT_GT((rounded - exact).norm(), 0.0);
+}
+
+TEST(SparseCholesky, RoundedSolveIsExactWhereSinglePrecisionLosesTheFactor) {
+  // Condition number about 1e10, and right-hand sides that leave out its
+  // nearly null (constant) direction, into which the rounded factor's
+  // solves leak far more than the 1 % allowed: the exact ones are used,
+  // until a well-conditioned factorization.
+  const GridLaplacian nearly_singular(40, 1e-9, true);
+  SparseCholesky cholesky(nearly_singular.size, nearly_singular.column_start,
+                          nearly_singular.row_index);
+  factor(cholesky, nearly_singular);
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd rhs = Eigen::VectorXd::Random(nearly_singular.size);
+    rhs.array() -= rhs.mean();
+    EXPECT_EQ(cholesky.solve_rounded(rhs), cholesky.solve(rhs)) << "solve " << k;
+  }
+  factor(cholesky, GridLaplacian(40, 0.5, true));
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(nearly_singular.size);
+  const Eigen::VectorXd exact = cholesky.solve(rhs);
+  cholesky.solve_rounded(rhs);
+  const Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
+  EXPECT_GT((rounded - exact).norm(), 0.0);
+  EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
+}
+
+TEST(SparseCholesky, RoundedSolveKernelsGiveTheSameBits) {
+  if (!RoundedFactor::avx2_supported()) GTEST_SKIP() << "this processor has no AVX2";
+  const GridLaplacian g(40, 0.5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  factor(cholesky, g);
+  cholesky.solve_rounded(Eigen::VectorXd::Ones(g.size));  // rounds and checks the factor
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+    const Eigen::VectorXd portable = cholesky.solve_rounded(rhs, RoundedFactor::Kernel::portable);
+    const Eigen::VectorXd avx2 = cholesky.solve_rounded(rhs, RoundedFactor::Kernel::avx2);
+    EXPECT_GT((portable - cholesky.solve(rhs)).norm(), 0.0) << "rounded";
+    EXPECT_EQ(portable, avx2);
+  }
+}
+
 TEST(SparseCholesky, LeavesTheProcessOpenMpSettingAsItWas) {
   // CHOLMOD's OpenMP regions run with one thread during its calls
   // (sparse_cholesky.cpp); other OpenMP users in the process keep their
