@@ -88,6 +88,17 @@ struct FrameSolver::Impl {
   //! The factor holds J^T J + damping D of some earlier linearization: good
   //! enough to precondition the current one.
   bool factor_valid = false;
+  //! The conjugate gradients precondition with the factor rounded to single
+  //! precision (SparseCholesky::solve_rounded) until they fail once in a
+  //! solve, and with the exact factor for the rest of it. Rounding loses
+  //! nearly singular normal equations: on the squashed 2.5k-vertex sphere,
+  //! where it buckles, a factor's rounded solve was off the exact one by a
+  //! median 2.2 % (up to 2.6e4 times), against at most 1.1e-5 on the twisted
+  //! camel and 1e-6 on the 10k bent tube. There the failure is what tells;
+  //! elsewhere a failure means a stale factor, and the step refactors either
+  //! way. Retrying with the exact factor instead succeeded in 43 of the test
+  //! suite's 226 failures, mostly after 8 to 12 iterations: not worth it.
+  bool rounded_preconditioner = true;
   int last_cg_iterations = 0;                //!< of the previous step, to decide refactoring
   Eigen::MatrixXd preconditioner_rows;       //!< U when the factor was made
   Eigen::MatrixXd factor_solved_rows;        //!< F^-1 U, for the preconditioner
@@ -202,7 +213,8 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   const Eigen::VectorXd b = -gradient;
   const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
-  Eigen::VectorXd r = b, z = precondition(r, true), p = z;
+  const bool rounded = rounded_preconditioner;
+  Eigen::VectorXd r = b, z = precondition(r, rounded), p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
@@ -210,7 +222,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
     step += alpha * p;
     r -= alpha * q;
     if (!(r.norm() > limit)) return std::isfinite(alpha);
-    z = precondition(r, true);
+    z = precondition(r, rounded);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
@@ -320,6 +332,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   }
   double energy = timed_evaluate(positions, true);
   result.initial_energy = result.final_energy = energy;
+  rounded_preconditioner = true;
   if (!std::isfinite(energy)) {
     result.reason = "the starting shape has a collapsed triangle";
     return result;
@@ -357,6 +370,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       ScopedTimer timer(result.solve_seconds);
       solved = conjugate_gradients(damping, step, last_cg_iterations);
       result.preconditioned_iterations += last_cg_iterations;
+      if (!solved) rounded_preconditioner = false;  // for the rest of this solve
     }
     if (!solved) {
       if (unknowns > 0) ++result.factorizations;

@@ -56,17 +56,6 @@ class SerialOpenMpRegions {
   int saved_ = 0;
 };
 
-//! The relative error of a rounded solve, against the exact one, above which
-//! a factor's rounded copy is not used (SparseCholesky::solve_rounded). As a
-//! preconditioner, a factor off by e changes the conditioning of the
-//! conjugate gradients' system by a factor of at most (1 + e) / (1 - e), 2 %
-//! here. Measured on the first rounded solve of every factorization, 24
-//! frames: the twisted camel 3e-7 to 1.1e-5 (26 factorizations), the 10k
-//! bent tube 1.2e-7 to 9.7e-7, the elephant up to 1.4e-6; the squashed 2.5k
-//! sphere, whose normal equations are nearly singular where it buckles,
-//! 2.6e-6 to 2.6e4, median 0.022 (83 of 148 factors usable).
-constexpr double kRoundedTolerance = 1e-2;
-
 }  // namespace
 
 struct SparseCholesky::Cholmod {
@@ -117,7 +106,7 @@ SparseCholesky::~SparseCholesky() = default;
 double* SparseCholesky::values() { return static_cast<double*>(cholmod_->matrix->x); }
 
 bool SparseCholesky::factorize() {
-  rounded_state_ = Rounded::none;
+  rounded_current_ = false;
   const SerialOpenMpRegions serial;
   cholmod_factorize(cholmod_->matrix, cholmod_->factor, &cholmod_->common);
   return cholmod_->common.status == CHOLMOD_OK;
@@ -138,30 +127,23 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
   return result;
 }
 
-// The first call after a factorization rounds the factor and solves both
-// ways: where the rounded solve is off by more than kRoundedTolerance
-// (a factor so ill-conditioned that single precision loses it, e.g. a
-// buckling shell's nearly singular normal equations), the exact one is used
-// until the next factorization.
 Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs,
                                               RoundedFactor::Kernel kernel) {
   const cholmod_factor& f = *cholmod_->factor;
   if (!f.is_super || !f.is_ll) return solve(rhs);  // not with common.supernodal set
-  if (rounded_state_ == Rounded::usable) return rounded_.solve(rhs, kernel);
-  if (rounded_state_ == Rounded::unusable) return solve(rhs);
-  SupernodalLayout layout;
-  layout.size = size_;
-  layout.supernodes = static_cast<int>(f.nsuper);
-  layout.perm = static_cast<const int*>(f.Perm);
-  layout.super = static_cast<const int*>(f.super);
-  layout.pi = static_cast<const int*>(f.pi);
-  layout.px = static_cast<const int*>(f.px);
-  layout.rows = static_cast<const int*>(f.s);
-  rounded_.round(layout, static_cast<const double*>(f.x), f.xsize);
-  Eigen::VectorXd exact = solve(rhs);
-  const double error = (rounded_.solve(rhs, kernel) - exact).norm();
-  rounded_state_ = error <= kRoundedTolerance * exact.norm() ? Rounded::usable : Rounded::unusable;
-  return exact;
+  if (!rounded_current_) {
+    SupernodalLayout layout;
+    layout.size = size_;
+    layout.supernodes = static_cast<int>(f.nsuper);
+    layout.perm = static_cast<const int*>(f.Perm);
+    layout.super = static_cast<const int*>(f.super);
+    layout.pi = static_cast<const int*>(f.pi);
+    layout.px = static_cast<const int*>(f.px);
+    layout.rows = static_cast<const int*>(f.s);
+    rounded_.round(layout, static_cast<const double*>(f.x), f.xsize);
+    rounded_current_ = true;
+  }
+  return rounded_.solve(rhs, kernel);
 }
 
 Eigen::VectorXd SparseCholesky::multiply(const Eigen::VectorXd& p) {

@@ -49,9 +49,7 @@ class SparseCholesky {
   int size_;
   std::unique_ptr<Cholmod> cholmod_;
   RoundedFactor rounded_;
-  //! none: rounded_ does not hold the last factorization (yet); unusable:
-  //! it does, but its solves are too far off.
-  enum class Rounded { none, usable, unusable } rounded_state_ = Rounded::none;
+  bool rounded_current_ = false;  //!< rounded_ holds the last factorization
 };
 
 }  // namespace shellmorph

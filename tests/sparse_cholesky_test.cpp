@@ -79,6 +79,18 @@ struct GridLaplacian {
   }
 };
 
+//! The matrix of g times x (both triangles).
+Eigen::VectorXd product(const GridLaplacian& g, const Eigen::VectorXd& x) {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(g.size);
+  for (int c = 0; c < g.size; ++c)
+    for (int k = g.column_start[c]; k < g.column_start[c + 1]; ++k) {
+      const int r = g.row_index[k];
+      y[r] += g.values[k] * x[c];
+      if (r != c) y[c] += g.values[k] * x[r];
+    }
+  return y;
+}
+
 void factor(SparseCholesky& cholesky, const GridLaplacian& g) {
   std::copy(g.values.begin(), g.values.end(), cholesky.values());
   ASSERT_TRUE(cholesky.factorize());
@@ -90,9 +102,6 @@ TEST(SparseCholesky, RoundedSolveIsTheSolveToSinglePrecisionWithTheLatestFactor)
   factor(cholesky, g);
   const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
   Eigen::VectorXd exact = cholesky.solve(rhs);
-  // The first call after a factorization checks the rounded factor and
-  // returns the exact solve; the later ones are rounded.
-  EXPECT_EQ(cholesky.solve_rounded(rhs), exact);
   Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
   EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
   EXPECT_GT((rounded - exact).norm(), 0.0) << "not rounded at all?";
@@ -100,33 +109,26 @@ TEST(SparseCholesky, RoundedSolveIsTheSolveToSinglePrecisionWithTheLatestFactor)
   // A new factorization (another shift) makes a new rounded copy.
   factor(cholesky, GridLaplacian(40, 2.0));
   exact = cholesky.solve(rhs);
-  EXPECT_EQ(cholesky.solve_rounded(rhs), exact);
   rounded = cholesky.solve_rounded(rhs);
   EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
   EXPECT_GT((rounded - exact).norm(), 0.0);
 }
 
-TEST(SparseCholesky, RoundedSolveIsExactWhereSinglePrecisionLosesTheFactor) {
-  // Condition number about 1e10, and right-hand sides that leave out its
-  // nearly null (constant) direction, into which the rounded factor's
-  // solves leak far more than the 1 % allowed: the exact ones are used,
-  // until a well-conditioned factorization.
+TEST(SparseCholesky, RoundedSolveLosesANearlySingularFactor) {
+  // Why the solver goes back to exact solves for the rest of a frame when
+  // the conjugate gradients fail with the rounded factor: with a condition
+  // number of about 1e10 and right-hand sides that leave out the nearly
+  // null (constant) direction, the rounded solve leaks into it and is off by
+  // percents, the exact one is not.
   const GridLaplacian nearly_singular(40, 1e-9, true);
   SparseCholesky cholesky(nearly_singular.size, nearly_singular.column_start,
                           nearly_singular.row_index);
   factor(cholesky, nearly_singular);
-  for (int k = 0; k < 3; ++k) {
-    Eigen::VectorXd rhs = Eigen::VectorXd::Random(nearly_singular.size);
-    rhs.array() -= rhs.mean();
-    EXPECT_EQ(cholesky.solve_rounded(rhs), cholesky.solve(rhs)) << "solve " << k;
-  }
-  factor(cholesky, GridLaplacian(40, 0.5, true));
-  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(nearly_singular.size);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Random(nearly_singular.size);
+  rhs.array() -= rhs.mean();
   const Eigen::VectorXd exact = cholesky.solve(rhs);
-  cholesky.solve_rounded(rhs);
-  const Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
-  EXPECT_GT((rounded - exact).norm(), 0.0);
-  EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
+  EXPECT_LT((product(nearly_singular, exact) - rhs).norm(), 1e-4 * rhs.norm());
+  EXPECT_GT((cholesky.solve_rounded(rhs) - exact).norm(), 1e-2 * exact.norm());
 }
 
 TEST(SparseCholesky, RoundedSolveKernelsGiveTheSameBits) {
@@ -134,7 +136,6 @@ TEST(SparseCholesky, RoundedSolveKernelsGiveTheSameBits) {
   const GridLaplacian g(40, 0.5);
   SparseCholesky cholesky(g.size, g.column_start, g.row_index);
   factor(cholesky, g);
-  cholesky.solve_rounded(Eigen::VectorXd::Ones(g.size));  // rounds and checks the factor
   for (int k = 0; k < 3; ++k) {
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
     const Eigen::VectorXd portable = cholesky.solve_rounded(rhs, RoundedFactor::Kernel::portable);
