@@ -113,9 +113,9 @@ void solve_portable(const SupernodalLayout& f, const float* values, double* y, d
 
 #if defined(__x86_64__) && defined(__GNUC__)
 // Measured on the twisted camel's factor (9,770 vertices, 4.1 million
-// entries), 102 solves in one run: 0.70 of CHOLMOD's double-precision solve
-// (median; 0.65 to 0.75 between the quartiles), against about 0.8 without
-// AVX2.
+// entries, 1,752 supernodes), 105 solves in one run of 24 frames, against
+// CHOLMOD's double-precision solve of the same right-hand side: 0.63 of its
+// time (median; 0.59 to 0.67 between the quartiles).
 __attribute__((target("avx2"))) void solve_avx2(const SupernodalLayout& f, const float* values,
                                                 double* y, double* w) {
   solve_supernodes(f, values, y, w);

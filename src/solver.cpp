@@ -40,7 +40,10 @@ class ScopedTimer {
 //! tube bent by 180 degrees (23 factorizations both), 366 -> 310 on the
 //! twisted camel (24 -> 25 factorizations), 83 -> 55 on the finger pair
 //! (22 -> 23); the 100k-vertex tube 259 -> 200 (24 -> 26), 128 s against
-//! 130 s in all.
+//! 130 s in all. With the factor rounded to single precision for the
+//! conjugate gradients (SparseCholesky::solve_rounded) an iteration costs
+//! 1/9.5 of a factorization on the camel instead of 1/7.4 (session 8, same
+//! limits).
 constexpr int kRefactorAfter = 8;
 constexpr int kMaxConjugateGradients = 12;
 

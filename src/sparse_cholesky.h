@@ -33,8 +33,9 @@ class SparseCholesky {
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs);
   //! A^-1 rhs with the last factor rounded to single precision (a relative
   //! error of about 1e-7 times the condition number): for preconditioning,
-  //! where it is as good and takes about half the time, the triangular
-  //! solves being bound by reading the factor. The rounded copy is made on
+  //! where it is as good unless the matrix is nearly singular, and takes
+  //! about 0.6 of the time, the triangular solves being bound by reading the
+  //! factor. The rounded copy is made on
   //! the first call after a factorization. The sums are taken in a fixed
   //! order, so the result is the same on every call. With a factor CHOLMOD
   //! did not make supernodal (it always is here), the exact solve.
