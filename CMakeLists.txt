@@ -26,6 +26,9 @@ target_include_directories(shellmorph_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_compile_definitions(shellmorph_lib PUBLIC _USE_MATH_DEFINES
                            SHELLMORPH_VERSION="${PROJECT_VERSION}")
 target_compile_options(shellmorph_lib PRIVATE -Wall -Wextra)
+# Its two kernels must round alike on every build (rounded_factor.cpp): no
+# fused multiply-adds, even where the target has them.
+set_source_files_properties(src/rounded_factor.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(shellmorph_lib
   PUBLIC Eigen3::Eigen Ceres::ceres
   PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG

@@ -24,8 +24,8 @@ __attribute__((always_inline)) inline void add_products(Doubles4& acc, const flo
 // supernode at a time: its rows are gathered into w, solved against its
 // dense block four columns at a time (one pass over w per four columns),
 // and scattered back. Inlined into the two kernels below, which differ only
-// in the instructions the compiler may use; neither may fuse a multiply and
-// an add, so both round alike.
+// in the instructions the compiler may use; neither fuses a multiply and an
+// add (-ffp-contract=off for this file, CMakeLists.txt), so both round alike.
 __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayout& f,
                                                             const float* values, double* y,
                                                             double* w) {
