@@ -41,8 +41,7 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
       const double w0 = w[j] / c0[j];
       const double w1 = (w[j + 1] - c0[j + 1] * w0) / c1[j + 1];
       const double w2 = (w[j + 2] - c0[j + 2] * w0 - c1[j + 2] * w1) / c2[j + 2];
-      const double w3 =
-          (w[j + 3] - c0[j + 3] * w0 - c1[j + 3] * w1 - c2[j + 3] * w2) / c3[j + 3];
+      const double w3 = (w[j + 3] - c0[j + 3] * w0 - c1[j + 3] * w1 - c2[j + 3] * w2) / c3[j + 3];
       w[j] = w0;
       w[j + 1] = w1;
       w[j + 2] = w2;
@@ -90,8 +89,7 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
       const double x3 = (w[j] - s3) / c3[j];
       const double x2 = (w[j - 1] - s2 - c2[j] * x3) / c2[j - 1];
       const double x1 = (w[j - 2] - s1 - c1[j] * x3 - c1[j - 1] * x2) / c1[j - 2];
-      const double x0 =
-          (w[j - 3] - s0 - c0[j] * x3 - c0[j - 1] * x2 - c0[j - 2] * x1) / c0[j - 3];
+      const double x0 = (w[j - 3] - s0 - c0[j] * x3 - c0[j - 1] * x2 - c0[j - 2] * x1) / c0[j - 3];
       w[j] = x3;
       w[j - 1] = x2;
       w[j - 2] = x1;
@@ -134,16 +132,11 @@ bool RoundedFactor::avx2_supported() {
 #endif
 }
 
-void RoundedFactor::round(const SupernodalLayout& layout, const double* values,
-                          std::size_t count) {
+void RoundedFactor::round(const SupernodalLayout& layout, const double* values, std::size_t count) {
   layout_ = layout;
   values_.resize(count);
   std::transform(values, values + count, values_.begin(),
                  [](double v) { return static_cast<float>(v); });
-}
-
-Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs) {
-  return solve(rhs, Kernel::automatic);
 }
 
 Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, Kernel kernel) {

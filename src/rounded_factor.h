@@ -31,14 +31,12 @@ class RoundedFactor {
   //! Rounds the factor's `count` values; the layout must outlive the next
   //! solve.
   void round(const SupernodalLayout& layout, const double* values, std::size_t count);
-  //! A^-1 rhs with the rounded factor.
-  Eigen::VectorXd solve(const Eigen::VectorXd& rhs);
-
-  //! Which kernel solve() runs: the AVX2 one where the processor has it.
+  //! Which kernel solve() runs: automatic is the AVX2 one where the
+  //! processor has it; tests pick one (avx2 is portable where the processor
+  //! does not have it).
   enum class Kernel { automatic, portable, avx2 };
-  //! For tests: solve() with a given kernel (avx2 is portable where the
-  //! processor does not have it).
-  Eigen::VectorXd solve(const Eigen::VectorXd& rhs, Kernel kernel);
+  //! A^-1 rhs with the rounded factor.
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs, Kernel kernel = Kernel::automatic);
   static bool avx2_supported();
 
  private:

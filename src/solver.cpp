@@ -216,8 +216,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   const Eigen::VectorXd b = -gradient;
   const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
-  const bool rounded = rounded_preconditioner;
-  Eigen::VectorXd r = b, z = precondition(r, rounded), p = z;
+  Eigen::VectorXd r = b, z = precondition(r, rounded_preconditioner), p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
@@ -225,7 +224,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
     step += alpha * p;
     r -= alpha * q;
     if (!(r.norm() > limit)) return std::isfinite(alpha);
-    z = precondition(r, rounded);
+    z = precondition(r, rounded_preconditioner);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
