@@ -65,12 +65,25 @@ TriangleMesh tetrahedron() {
   return tet;
 }
 
-std::string temp_dir() {
-  // One directory per process: ctest may run test processes in parallel.
-  const std::filesystem::path dir =
+namespace {
+
+//! One directory per process (ctest may run test processes in parallel),
+//! removed with what is in it when the process exits.
+struct ProcessDirectory {
+  const std::filesystem::path path =
       std::filesystem::temp_directory_path() / ("shellmorph_tests_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
+  ~ProcessDirectory() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
+
+}  // namespace
+
+std::string temp_dir() {
+  static const ProcessDirectory dir;
+  std::filesystem::create_directories(dir.path);
+  return dir.path.string();
 }
 
 std::string write_temp_file(const std::string& name, const std::string& contents) {

@@ -27,7 +27,8 @@ TriangleMesh tetrahedron();
 //! \throw std::runtime_error if the file cannot be written.
 std::string write_temp_file(const std::string& name, const std::string& contents);
 
-//! The directory write_temp_file writes into (created on first use).
+//! The directory write_temp_file writes into (created on first use, removed
+//! with its contents when the test process exits).
 std::string temp_dir();
 
 //! Expects `f` to throw an E (or a subclass of E) whose what() contains
