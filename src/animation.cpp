@@ -223,20 +223,40 @@ class Stepper {
   //! starts every frame lower (its frame 21 at 0.036 instead of 0.11) but
   //! takes 39.0 instead of 31.8 iterations (3.64 instead of 4.05
   //! factorizations), as a lower start can lie nearer a saddle.
+  //! Once the history is full, only the last choice and its neighbours (one
+  //! more or one fewer state, with or without the end keyframe) are tried:
+  //! the choice moves by at most one of those a frame. Measured with
+  //! bench_scale, 24 frames, all eight evaluated: from frame 4 on, the
+  //! armadillo, cactus, elephant and 10k tube chose the cubic through the
+  //! end keyframe in every frame, the camel and the finger moved between it
+  //! and its neighbours, and the 2.5k squashed sphere between the last state
+  //! and the line, with or without the end keyframe. An energy evaluation
+  //! costs 0.01 s on the 26k-vertex armadillo, where the eight took 0.078 s
+  //! a frame (9 % of its time).
   std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) {
     if (!extrapolate) return extrapolated(t, 1, false);
+    const bool all = chosen_points_ == 0 || chosen_history_ != history_.size();
     std::vector<Vec3> best;
+    std::pair<size_t, bool> chosen;
     double lowest = std::numeric_limits<double>::quiet_NaN();
     for (bool through_end : {false, true})
       for (size_t points = 1; points <= history_.size(); ++points) {  // at most kHistory
+        const size_t distance =
+            (points > chosen_points_ ? points - chosen_points_ : chosen_points_ - points) +
+            (through_end != chosen_through_end_ ? 1 : 0);
+        if (!all && distance > 1) continue;
         std::vector<Vec3> x = extrapolated(t, points, through_end);
         const double energy = solver_.energy(targets, x);
         // A finite energy beats a collapsed (non-finite) start.
         if (best.empty() || energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
           lowest = energy;
           best = std::move(x);
+          chosen = {points, through_end};
         }
       }
+    chosen_points_ = chosen.first;
+    chosen_through_end_ = chosen.second;
+    chosen_history_ = history_.size();
     return best;
   }
 
@@ -294,6 +314,10 @@ class Stepper {
   FrameSolver solver_;
   std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
   std::vector<State> history_;                  //!< the last kHistory solved states, oldest first
+  //! first_guess's last choice (points 0: none yet) and the history's size then.
+  size_t chosen_points_ = 0;
+  bool chosen_through_end_ = false;
+  size_t chosen_history_ = 0;
 };
 
 }  // namespace

@@ -80,21 +80,25 @@ struct ShellLinearization::Impl {
   double add_volumes(const std::vector<Vec3>& x, Eigen::VectorXd* gradient,
                      Eigen::MatrixXd* volume_rows);
   void assemble_hessian(double* hessian) const;
-  void assemble_gradient(Eigen::VectorXd& gradient) const;
-  //! For each block column u, on `thread_count` threads: out[3u .. 3u+2] =
-  //! the sum, in block order, of what add(contribution, its Jacobian row,
-  //! sum) adds for each of u's blocks. The order is the same for every
-  //! thread count.
-  template <typename Add>
-  void gather_columns(int thread_count, double* out, const Add& add) const {
+  //! Also fills hessian_diagonal.
+  void assemble_gradient(Eigen::VectorXd& gradient);
+  //! For each block column u, on `thread_count` threads: out[k][3u .. 3u+2]
+  //! = the sum, in block order, of what add(contribution, its Jacobian row,
+  //! sum) adds to sum[3k .. 3k+2] for each of u's blocks. The order is the
+  //! same for every thread count. Several outputs share one pass over the
+  //! Jacobians.
+  template <int Outputs = 1, typename Add>
+  void gather_columns(int thread_count, const std::array<double*, Outputs>& out,
+                      const Add& add) const {
     parallel_for(columns, thread_count, [&](int begin, int end) {
       for (int u = begin; u < end; ++u) {
-        double sum[3] = {0, 0, 0};
+        double sum[3 * Outputs] = {};
         for (int e = gradient_gather.start[u]; e < gradient_gather.start[u + 1]; ++e) {
           const Contribution& contribution = gradient_gather.entries[e];
           add(contribution, &jacobians[12 * contribution.block + 3 * contribution.part], sum);
         }
-        for (int d = 0; d < 3; ++d) out[3 * u + d] = sum[d];
+        for (int k = 0; k < Outputs; ++k)
+          for (int d = 0; d < 3; ++d) out[k][3 * u + d] = sum[3 * k + d];
       }
     });
   }
@@ -114,6 +118,9 @@ struct ShellLinearization::Impl {
   //! c (I - n n^T) (edge_curvature), 0 for wedges and compressed edges;
   //! computed only while second_order is on.
   std::vector<double> curvature;
+  //! The last linearization's diagonal of J^T J (with the curvature terms
+  //! when on), made with the gradient.
+  std::vector<double> hessian_diagonal;
   bool second_order = false;             //!< add the curvature terms to J^T J
   std::vector<double> volume_residuals;  //!< per volume block, from the last evaluation
   //! Per local block, for multiply(): J_b p, and for a stretched edge k P
@@ -218,7 +225,7 @@ void ShellLinearization::Impl::assemble_weights(const Eigen::MatrixXd& volume_ro
   out.gradient.resize(k);
   for (int i = 0; i < k; ++i) {
     const std::vector<double>& a = local_weight_columns[i];
-    gather_columns(threads, out.cross.col(i).data(),
+    gather_columns(threads, {out.cross.col(i).data()},
                    [&](const Contribution& contribution, const double* j, double* sum) {
                      for (int d = 0; d < 3; ++d) sum[d] += a[contribution.block] * j[d];
                    });
@@ -397,12 +404,26 @@ void ShellLinearization::Impl::assemble_hessian(double* values) const {
   });
 }
 
-void ShellLinearization::Impl::assemble_gradient(Eigen::VectorXd& gradient) const {
-  gather_columns(threads, gradient.data(),
-                 [&](const Contribution& contribution, const double* j, double* sum) {
-                   const double r = residuals[contribution.block];
-                   for (int d = 0; d < 3; ++d) sum[d] += r * j[d];
-                 });
+// J^T r and the diagonal of J^T J (with the second-order terms when on) in
+// one pass over the Jacobians: a separate pass for the diagonal took 0.013 s
+// a frame on the 26k-vertex armadillo.
+void ShellLinearization::Impl::assemble_gradient(Eigen::VectorXd& gradient) {
+  hessian_diagonal.resize(3 * columns);
+  gather_columns<2>(threads, {gradient.data(), hessian_diagonal.data()},
+                    [&](const Contribution& contribution, const double* j, double* sum) {
+                      const int b = contribution.block;
+                      const double r = residuals[b];
+                      for (int d = 0; d < 3; ++d) {
+                        sum[d] += r * j[d];
+                        sum[3 + d] += j[d] * j[d];
+                      }
+                      const double k = second_order && b < edge_blocks ? curvature[b] : 0.0;
+                      if (k == 0) return;
+                      const double* jacobian = &jacobians[12 * b];
+                      const double* n = block_columns[b][1] >= 0 ? jacobian + 3 : jacobian;
+                      const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+                      for (int d = 0; d < 3; ++d) sum[3 + d] += k * (1.0 - n[d] * n[d] / nn);
+                    });
 }
 
 ShellLinearization::ShellLinearization(const ShellModel& model, const std::vector<bool>& fixed,
@@ -486,7 +507,7 @@ void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out
     const double along = (n[0] * across[0] + n[1] * across[1] + n[2] * across[2]) / nn;
     for (int d = 0; d < 3; ++d) product[1 + d] = k * (across[d] - along * n[d]);
   }
-  m.gather_columns(1, out.data(),
+  m.gather_columns(1, {out.data()},
                    [&](const Contribution& contribution, const double* j, double* sum) {
                      const double* product = &m.block_products[4 * contribution.block];
                      for (int d = 0; d < 3; ++d) sum[d] += product[0] * j[d];
@@ -499,19 +520,7 @@ void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out
 }
 
 void ShellLinearization::hessian_diagonal(std::vector<double>& out) const {
-  const Impl& m = *impl_;
-  out.resize(unknowns());
-  m.gather_columns(m.threads, out.data(),
-                   [&](const Contribution& contribution, const double* j, double* sum) {
-                     for (int d = 0; d < 3; ++d) sum[d] += j[d] * j[d];
-                     const int b = contribution.block;
-                     const double k = m.second_order && b < m.edge_blocks ? m.curvature[b] : 0.0;
-                     if (k == 0) return;
-                     const double* jacobian = &m.jacobians[12 * b];
-                     const double* n = m.block_columns[b][1] >= 0 ? jacobian + 3 : jacobian;
-                     const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-                     for (int d = 0; d < 3; ++d) sum[d] += k * (1.0 - n[d] * n[d] / nn);
-                   });
+  out = impl_->hessian_diagonal;
 }
 
 const Eigen::MatrixXd& ShellLinearization::weight_gram() const { return impl_->weight_gram; }

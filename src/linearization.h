@@ -73,7 +73,7 @@ class ShellLinearization {
   //! the sums are taken in a fixed order whatever the thread count.
   void multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out);
 
-  //! That matrix's diagonal, without assembling it.
+  //! That matrix's diagonal, without assembling it (linearize() makes it).
   void hessian_diagonal(std::vector<double>& out) const;
 
   //! J_alpha^T J_alpha: examples x examples, the same for every x and alpha.

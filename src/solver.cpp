@@ -64,13 +64,20 @@ struct FrameSolver::Impl {
   Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale, const SolverOptions& o);
 
   bool factorize(double damping);
-  void prepare_preconditioner();
+  //! Makes the preconditioner for the new factor, and returns the exact
+  //! solution of the damped normal equations for `rhs`: one solve with the
+  //! factor for both (its triangular solves are bound by reading it).
+  Eigen::VectorXd prepare_preconditioner(const Eigen::VectorXd& rhs);
   //! rounded: with the factor rounded to single precision (faster; for the
   //! conjugate gradients, which do not need it exact).
   Eigen::VectorXd precondition(const Eigen::VectorXd& r, bool rounded = false);
   Eigen::VectorXd multiply(const Eigen::VectorXd& p, double damping);
-  bool conjugate_gradients(double damping, Eigen::VectorXd& step, int& iterations);
-  bool weight_step(double damping, Eigen::VectorXd& step, Eigen::VectorXd& alpha_step);
+  //! `residual`: -gradient - (J^T J + damping D) step, for the predicted decrease.
+  bool conjugate_gradients(double damping, Eigen::VectorXd& step, Eigen::VectorXd& residual,
+                           int& iterations);
+  //! `solved_gradient`: (J^T J + damping D)^-1 gradient.
+  bool weight_step(double damping, const Eigen::VectorXd& solved_gradient, Eigen::VectorXd& step,
+                   Eigen::VectorXd& alpha_step);
   //! Minimizes over the positions, and over alpha too when it is given (the
   //! targets are then model.targets(*alpha) and `targets` is ignored).
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions,
@@ -158,14 +165,21 @@ bool FrameSolver::Impl::factorize(double damping) {
 // The preconditioner is (F + U U^T)^-1 with the volume rows U of the same
 // linearization as the factor F, applied by Woodbury:
 // F^-1 r - Z (I + U^T Z)^-1 U^T F^-1 r, Z = F^-1 U. Right after a factorization
-// it is the exact inverse of the damped normal equations.
-void FrameSolver::Impl::prepare_preconditioner() {
+// it is the exact inverse of the damped normal equations. Z and F^-1 rhs
+// come from one solve with k + 1 columns.
+Eigen::VectorXd FrameSolver::Impl::prepare_preconditioner(const Eigen::VectorXd& rhs) {
   const Eigen::Index k = volume_rows.cols();
-  if (k == 0) return;
+  if (k == 0) return cholesky->solve(rhs).col(0);
+  Eigen::MatrixXd columns(unknowns, k + 1);
+  columns << volume_rows, rhs;
+  const Eigen::MatrixXd solved = cholesky->solve(columns);
   preconditioner_rows = volume_rows;
-  factor_solved_rows = cholesky->solve(volume_rows);
+  factor_solved_rows = solved.leftCols(k);
   capacitance.compute(Eigen::MatrixXd::Identity(k, k) +
                       volume_rows.transpose() * factor_solved_rows);
+  Eigen::VectorXd y = solved.col(k);
+  y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
+  return y;
 }
 
 Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r, bool rounded) {
@@ -200,7 +214,7 @@ Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double dam
 // preconditioned with the (possibly stale) factor; false when it needs more
 // than kMaxConjugateGradients iterations, a sign that the factor is too old.
 bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
-                                            int& iterations) {
+                                            Eigen::VectorXd& r, int& iterations) {
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
   // iteration count while costing a few triangular solves (measured on a
   // 10k-vertex tube: 1e-3 needs twice the factorizations for 0.2 fewer steps).
@@ -216,7 +230,8 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   const Eigen::VectorXd b = -gradient;
   const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
-  Eigen::VectorXd r = b, z = precondition(r, rounded_preconditioner), p = z;
+  r = b;
+  Eigen::VectorXd z = precondition(r, rounded_preconditioner), p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
@@ -279,13 +294,12 @@ bool FrameSolver::Impl::subspace_step(const std::vector<Vec3>& positions, double
 // H = J_x^T J_x, B = J_x^T J_alpha, C = J_alpha^T J_alpha, solved by the
 // Schur complement S = C + damping D_a - B^T (H + damping D)^-1 B on alpha
 // (as small as the number of examples) with the current factor.
-bool FrameSolver::Impl::weight_step(double damping, Eigen::VectorXd& step,
-                                    Eigen::VectorXd& alpha_step) {
+bool FrameSolver::Impl::weight_step(double damping, const Eigen::VectorXd& solved_gradient,
+                                    Eigen::VectorXd& step, Eigen::VectorXd& alpha_step) {
   const Eigen::MatrixXd& gram = linearization.weight_gram();
   const Eigen::Index k = gram.rows();
   Eigen::MatrixXd solved(unknowns, k);  // (H + damping D)^-1 B
   for (Eigen::Index i = 0; i < k; ++i) solved.col(i) = precondition(weights.cross.col(i));
-  const Eigen::VectorXd solved_gradient = precondition(gradient);
   Eigen::MatrixXd schur = gram - weights.cross.transpose() * solved;
   schur.diagonal() += damping * weight_damping_scale;
   const Eigen::LDLT<Eigen::MatrixXd> factor(schur);
@@ -364,13 +378,16 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     // Reuse the last factorization as a preconditioner while it keeps the
     // conjugate gradients short; refactor when it has gone stale.
     Eigen::VectorXd step, alpha_step;
-    bool solved = false;
+    // -gradient - (J^T J + damping D) step; unused (zero up to rounding) for
+    // a step solved exactly by a fresh factor.
+    Eigen::VectorXd residual;
+    bool solved = false, exact = false;
     // The first step of a solve refactors: a new frame's start is a new
     // shape. With alpha unknown every step does (weight_step).
     if (factor_valid && result.iterations > 1 && last_cg_iterations <= kRefactorAfter &&
         alpha == nullptr) {
       ScopedTimer timer(result.solve_seconds);
-      solved = conjugate_gradients(damping, step, last_cg_iterations);
+      solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
       result.preconditioned_iterations += last_cg_iterations;
       if (!solved) rounded_preconditioner = false;  // for the rest of this solve
     }
@@ -381,11 +398,14 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         continue;
       }
       ScopedTimer timer(result.solve_seconds);
-      if (unknowns > 0) prepare_preconditioner();
       last_cg_iterations = 0;
+      exact = true;
+      // Exact: the factor is current.
+      const Eigen::VectorXd solved_gradient =
+          unknowns > 0 ? prepare_preconditioner(-gradient) : Eigen::VectorXd();
       if (alpha == nullptr) {
-        step = precondition(-gradient);  // exact: the factor is current
-      } else if (!weight_step(damping, step, alpha_step)) {
+        step = solved_gradient;
+      } else if (!weight_step(damping, -solved_gradient, step, alpha_step)) {
         damping = std::max(10 * damping, 1e-12);
         continue;
       }
@@ -397,7 +417,13 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       trial[v] = positions[v] + step.segment<3>(u);
       longest_move = std::max(longest_move, step.segment<3>(u).norm());
     }
-    double predicted = -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0));
+    // The decrease the Gauss-Newton model predicts, -g.s - s.(J^T J)s / 2.
+    // With (J^T J + damping D) s = -g - r that is (-g.s + r.s + damping s.Ds)
+    // / 2, which saves a product with J^T J (0.019 s a frame on the
+    // armadillo, 2 % of its time).
+    double predicted = alpha ? -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0))
+                             : 0.5 * (-step.dot(gradient) + (exact ? 0.0 : residual.dot(step)) +
+                                      damping * step.dot(damping_scale.cwiseProduct(step)));
     if (alpha) {
       double longest_weight_move = 0;
       for (size_t i = 0; i < alpha->size(); ++i) {
