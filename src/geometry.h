@@ -11,6 +11,9 @@ namespace shellmorph {
 
 //! Wraps an angle into (-pi, pi].
 inline double wrap_angle(double a) {
+  // Most residual angles are already there; std::remainder, exact but slow,
+  // took 1.4 % of a solve's samples on the armadillo.
+  if (a > -M_PI && a <= M_PI) return a;
   a = std::remainder(a, 2.0 * M_PI);  // in [-pi, pi]
   return a <= -M_PI ? a + 2.0 * M_PI : a;
 }

@@ -9,6 +9,7 @@
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 
@@ -107,6 +108,12 @@ TEST(CostFunctions, DihedralAngleSignAndRange) {
   EXPECT_NEAR(wrap_angle(3 * M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrap_angle(-M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrap_angle(-3.5), 2 * M_PI - 3.5, 1e-12);
+  // Inside (-pi, pi] an angle comes back unchanged, as std::remainder leaves it.
+  for (const double a : {0.0, 0.3, -3.1, M_PI, std::nextafter(-M_PI, 0.0)}) {
+    EXPECT_EQ(wrap_angle(a), a);
+    EXPECT_EQ(wrap_angle(a), std::remainder(a, 2 * M_PI));
+  }
+  EXPECT_TRUE(std::isnan(wrap_angle(std::nan(""))));
 }
 
 TEST(CostFunctions, VolumeJacobianMatchesNumeric) {
