@@ -235,15 +235,15 @@ class Stepper {
   //! a frame (9 % of its time).
   std::vector<Vec3> first_guess(double t, const ShellQuantities& targets, bool extrapolate) {
     if (!extrapolate) return extrapolated(t, 1, false);
-    const bool all = chosen_points_ == 0 || chosen_history_ != history_.size();
+    const bool all = chosen_.points == 0 || chosen_history_ != history_.size();
     std::vector<Vec3> best;
-    std::pair<size_t, bool> chosen;
+    Choice chosen;
     double lowest = std::numeric_limits<double>::quiet_NaN();
     for (bool through_end : {false, true})
       for (size_t points = 1; points <= history_.size(); ++points) {  // at most kHistory
         const size_t distance =
-            (points > chosen_points_ ? points - chosen_points_ : chosen_points_ - points) +
-            (through_end != chosen_through_end_ ? 1 : 0);
+            (points > chosen_.points ? points - chosen_.points : chosen_.points - points) +
+            (through_end != chosen_.through_end ? 1 : 0);
         if (!all && distance > 1) continue;
         std::vector<Vec3> x = extrapolated(t, points, through_end);
         const double energy = solver_.energy(targets, x);
@@ -254,8 +254,7 @@ class Stepper {
           chosen = {points, through_end};
         }
       }
-    chosen_points_ = chosen.first;
-    chosen_through_end_ = chosen.second;
+    chosen_ = chosen;
     chosen_history_ = history_.size();
     return best;
   }
@@ -314,10 +313,14 @@ class Stepper {
   FrameSolver solver_;
   std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
   std::vector<State> history_;                  //!< the last kHistory solved states, oldest first
-  //! first_guess's last choice (points 0: none yet) and the history's size then.
-  size_t chosen_points_ = 0;
-  bool chosen_through_end_ = false;
-  size_t chosen_history_ = 0;
+  //! A first guess: the polynomial through `points` states, and through the
+  //! end keyframe too if `through_end` (extrapolated()).
+  struct Choice {
+    size_t points = 0;
+    bool through_end = false;
+  };
+  Choice chosen_;              //!< first_guess's last choice (points 0: none yet)
+  size_t chosen_history_ = 0;  //!< the history's size then
 };
 
 }  // namespace

@@ -68,6 +68,9 @@ struct FrameSolver::Impl {
   //! solution of the damped normal equations for `rhs`: one solve with the
   //! factor for both (its triangular solves are bound by reading it).
   Eigen::VectorXd prepare_preconditioner(const Eigen::VectorXd& rhs);
+  //! y := y - Z (I + U^T Z)^-1 U^T y, Woodbury's correction for the volume
+  //! rows, y being F^-1 of some right-hand side.
+  void add_volume_rows(Eigen::VectorXd& y) const;
   //! rounded: with the factor rounded to single precision (faster; for the
   //! conjugate gradients, which do not need it exact).
   Eigen::VectorXd precondition(const Eigen::VectorXd& r, bool rounded = false);
@@ -178,15 +181,18 @@ Eigen::VectorXd FrameSolver::Impl::prepare_preconditioner(const Eigen::VectorXd&
   capacitance.compute(Eigen::MatrixXd::Identity(k, k) +
                       volume_rows.transpose() * factor_solved_rows);
   Eigen::VectorXd y = solved.col(k);
-  y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
+  add_volume_rows(y);
   return y;
+}
+
+void FrameSolver::Impl::add_volume_rows(Eigen::VectorXd& y) const {
+  y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
 }
 
 Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r, bool rounded) {
   if (unknowns == 0) return r;  // only alpha is unknown: nothing to precondition
   Eigen::VectorXd y = rounded ? cholesky->solve_rounded(r) : cholesky->solve(r).col(0);
-  if (volume_rows.cols() > 0)
-    y -= factor_solved_rows * capacitance.solve(preconditioner_rows.transpose() * y);
+  if (volume_rows.cols() > 0) add_volume_rows(y);
   return y;
 }
 
@@ -420,7 +426,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     // The decrease the Gauss-Newton model predicts, -g.s - s.(J^T J)s / 2.
     // With (J^T J + damping D) s = -g - r that is (-g.s + r.s + damping s.Ds)
     // / 2, which saves a product with J^T J (0.019 s a frame on the
-    // armadillo, 2 % of its time).
+    // armadillo, 2 % of its time). With alpha unknown the step also answers
+    // to the weights' coupling, so the product stays.
     double predicted = alpha ? -step.dot(gradient) - 0.5 * step.dot(multiply(step, 0.0))
                              : 0.5 * (-step.dot(gradient) + (exact ? 0.0 : residual.dot(step)) +
                                       damping * step.dot(damping_scale.cwiseProduct(step)));
