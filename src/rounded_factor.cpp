@@ -1,13 +1,14 @@
 #include "rounded_factor.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 namespace shellmorph {
 namespace {
 
-// Four doubles, as the compiler's vector extension: the backward pass's dot
-// products in four lanes (SSE2 pairs or one AVX2 register, the same sums).
+// Four doubles, as the compiler's vector extension: four rows at a time in
+// both passes (SSE2 pairs or one AVX2 register, the same sums).
 typedef double Doubles4 __attribute__((vector_size(32)));
 typedef float Floats4 __attribute__((vector_size(16)));
 
@@ -20,6 +21,32 @@ __attribute__((always_inline)) inline void add_products(Doubles4& acc, const flo
   acc += __builtin_convertvector(f, Doubles4) * w;
 }
 
+//! out = c[0..3] * w, each lane rounded as the scalar c[i] * w[i] is.
+__attribute__((always_inline)) inline void set_products(Doubles4& out, const float* c,
+                                                        const Doubles4& w) {
+  Floats4 f;
+  std::memcpy(&f, c, sizeof f);
+  out = __builtin_convertvector(f, Doubles4) * w;
+}
+
+// The factor is read once per solve, a few hundred bytes per column: too
+// short a stream for the hardware prefetcher, which left the solves waiting
+// on memory. So each group of four columns fetches, as it goes, the bytes of
+// the group after next (eight columns on; four was 8 % slower). Measured on
+// a synthetic factor of 1,500 supernodes of 20 columns and 180 rows (5.4
+// million entries, 21.5 MB): 7.0 ms a solve without, 2.5 to 3.1 ms with.
+// The twisted camel's factor (5.35 million entries): 4.1 to 4.5 ms a solve
+// with the factor in cache, 2.5 ms with; 4.9 to 5.0 ms on average in a
+// 24-frame run, 3.4 to 3.5 ms with. The 26k armadillo's, read from memory:
+// 16.0 ms, 12.6 ms with. The address is only a hint (prefetches do not
+// fault), so it is computed as an integer: it may lie outside the factor.
+__attribute__((always_inline)) inline std::uintptr_t ahead_of(const float* c, int floats) {
+  return reinterpret_cast<std::uintptr_t>(c) + static_cast<std::intptr_t>(floats) * 4;
+}
+__attribute__((always_inline)) inline void prefetch(std::uintptr_t base, int floats) {
+  __builtin_prefetch(reinterpret_cast<const void*>(base + static_cast<std::uintptr_t>(floats) * 4));
+}
+
 // L z = y and then L^T x = z on the permuted vector y, in place, one
 // supernode at a time: its rows are gathered into w, solved against its
 // dense block four columns at a time (one pass over w per four columns),
@@ -27,31 +54,47 @@ __attribute__((always_inline)) inline void add_products(Doubles4& acc, const flo
 // in the instructions the compiler may use; neither fuses a multiply and an
 // add (-ffp-contract=off for this file, CMakeLists.txt), so both round alike.
 __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayout& f,
-                                                            const float* values, double* y,
+                                                            const float* values,
+                                                            const double* inverse, double* y,
                                                             double* w) {
   for (int s = 0; s < f.supernodes; ++s) {
     const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
     const int* row = f.rows + f.pi[s];
     const float* block = values + f.px[s];
+    const double* d = inverse + f.super[s];
     for (int i = 0; i < height; ++i) w[i] = y[row[i]];
     int j = 0;
     for (; j + 4 <= columns; j += 4) {
       const float* c0 = block + static_cast<std::size_t>(j) * height;
       const float *c1 = c0 + height, *c2 = c1 + height, *c3 = c2 + height;
-      const double w0 = w[j] / c0[j];
-      const double w1 = (w[j + 1] - c0[j + 1] * w0) / c1[j + 1];
-      const double w2 = (w[j + 2] - c0[j + 2] * w0 - c1[j + 2] * w1) / c2[j + 2];
-      const double w3 = (w[j + 3] - c0[j + 3] * w0 - c1[j + 3] * w1 - c2[j + 3] * w2) / c3[j + 3];
+      const double w0 = w[j] * d[j];
+      const double w1 = (w[j + 1] - c0[j + 1] * w0) * d[j + 1];
+      const double w2 = (w[j + 2] - c0[j + 2] * w0 - c1[j + 2] * w1) * d[j + 2];
+      const double w3 = (w[j + 3] - c0[j + 3] * w0 - c1[j + 3] * w1 - c2[j + 3] * w2) * d[j + 3];
       w[j] = w0;
       w[j + 1] = w1;
       w[j + 2] = w2;
       w[j + 3] = w3;
-      for (int i = j + 4; i < height; ++i)
-        w[i] -= (c0[i] * w0 + c1[i] * w1) + (c2[i] * w2 + c3[i] * w3);
+      const Doubles4 v0 = {w0, w0, w0, w0}, v1 = {w1, w1, w1, w1};
+      const Doubles4 v2 = {w2, w2, w2, w2}, v3 = {w3, w3, w3, w3};
+      const std::uintptr_t ahead = ahead_of(c0, 8 * height);
+      int i = j + 4;
+      for (; i + 4 <= height; i += 4) {
+        prefetch(ahead, 4 * i);
+        Doubles4 wi, a, b, a1, b1;
+        set_products(a, c0 + i, v0);
+        set_products(a1, c1 + i, v1);
+        set_products(b, c2 + i, v2);
+        set_products(b1, c3 + i, v3);
+        std::memcpy(&wi, w + i, sizeof wi);
+        wi -= (a + a1) + (b + b1);
+        std::memcpy(w + i, &wi, sizeof wi);
+      }
+      for (; i < height; ++i) w[i] -= (c0[i] * w0 + c1[i] * w1) + (c2[i] * w2 + c3[i] * w3);
     }
     for (; j < columns; ++j) {
       const float* c = block + static_cast<std::size_t>(j) * height;
-      const double wj = w[j] / c[j];
+      const double wj = w[j] * d[j];
       w[j] = wj;
       for (int i = j + 1; i < height; ++i) w[i] -= c[i] * wj;
     }
@@ -61,6 +104,7 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
     const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
     const int* row = f.rows + f.pi[s];
     const float* block = values + f.px[s];
+    const double* d = inverse + f.super[s];
     for (int i = 0; i < height; ++i) w[i] = y[row[i]];
     int j = columns - 1;
     for (; j >= 3; j -= 4) {  // columns j-3 .. j
@@ -69,7 +113,9 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
       // Four lanes per column, added up in a fixed order at the end.
       Doubles4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, a3 = a0;
       int i = j + 1;
+      const std::uintptr_t ahead = ahead_of(c0, -8 * height);
       for (; i + 4 <= height; i += 4) {
+        prefetch(ahead, 4 * i);
         Doubles4 wi;
         std::memcpy(&wi, w + i, sizeof wi);
         add_products(a0, c0 + i, wi);
@@ -86,27 +132,35 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
         s2 += c2[i] * wi;
         s3 += c3[i] * wi;
       }
-      const double x3 = (w[j] - s3) / c3[j];
-      const double x2 = (w[j - 1] - s2 - c2[j] * x3) / c2[j - 1];
-      const double x1 = (w[j - 2] - s1 - c1[j] * x3 - c1[j - 1] * x2) / c1[j - 2];
-      const double x0 = (w[j - 3] - s0 - c0[j] * x3 - c0[j - 1] * x2 - c0[j - 2] * x1) / c0[j - 3];
+      const double x3 = (w[j] - s3) * d[j];
+      const double x2 = (w[j - 1] - s2 - c2[j] * x3) * d[j - 1];
+      const double x1 = (w[j - 2] - s1 - c1[j] * x3 - c1[j - 1] * x2) * d[j - 2];
+      const double x0 = (w[j - 3] - s0 - c0[j] * x3 - c0[j - 1] * x2 - c0[j - 2] * x1) * d[j - 3];
       w[j] = x3;
       w[j - 1] = x2;
       w[j - 2] = x1;
       w[j - 3] = x0;
     }
-    for (; j >= 0; --j) {
+    for (; j >= 0; --j) {  // the first columns % 4, one at a time, in four lanes too
       const float* c = block + static_cast<std::size_t>(j) * height;
-      double sum = 0;
-      for (int i = j + 1; i < height; ++i) sum += c[i] * w[i];
-      w[j] = (w[j] - sum) / c[j];
+      Doubles4 a = {0, 0, 0, 0};
+      int i = j + 1;
+      for (; i + 4 <= height; i += 4) {
+        Doubles4 wi;
+        std::memcpy(&wi, w + i, sizeof wi);
+        add_products(a, c + i, wi);
+      }
+      double sum = (a[0] + a[1]) + (a[2] + a[3]);
+      for (; i < height; ++i) sum += c[i] * w[i];
+      w[j] = (w[j] - sum) * d[j];
     }
     for (int j = 0; j < columns; ++j) y[row[j]] = w[j];
   }
 }
 
-void solve_portable(const SupernodalLayout& f, const float* values, double* y, double* w) {
-  solve_supernodes(f, values, y, w);
+void solve_portable(const SupernodalLayout& f, const float* values, const double* inverse,
+                    double* y, double* w) {
+  solve_supernodes(f, values, inverse, y, w);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -115,8 +169,8 @@ void solve_portable(const SupernodalLayout& f, const float* values, double* y, d
 // CHOLMOD's double-precision solve of the same right-hand side: 0.63 of its
 // time (median; 0.59 to 0.67 between the quartiles).
 __attribute__((target("avx2"))) void solve_avx2(const SupernodalLayout& f, const float* values,
-                                                double* y, double* w) {
-  solve_supernodes(f, values, y, w);
+                                                const double* inverse, double* y, double* w) {
+  solve_supernodes(f, values, inverse, y, w);
 }
 #define SHELLMORPH_HAVE_AVX2_KERNEL 1
 #endif
@@ -137,6 +191,16 @@ void RoundedFactor::round(const SupernodalLayout& layout, const double* values, 
   values_.resize(count);
   std::transform(values, values + count, values_.begin(),
                  [](double v) { return static_cast<float>(v); });
+  inverse_diagonal_.resize(layout.size);
+  for (int s = 0; s < layout.supernodes; ++s) {
+    const int height = layout.pi[s + 1] - layout.pi[s];
+    for (int k = layout.super[s]; k < layout.super[s + 1]; ++k) {
+      const int j = k - layout.super[s];
+      inverse_diagonal_[k] =
+          1.0 /
+          static_cast<double>(values_[layout.px[s] + static_cast<std::size_t>(j) * height + j]);
+    }
+  }
 }
 
 Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, Kernel kernel) {
@@ -147,10 +211,11 @@ Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, Kernel kernel) 
   const bool avx2 = kernel != Kernel::portable && avx2_supported();
 #ifdef SHELLMORPH_HAVE_AVX2_KERNEL
   if (avx2)
-    solve_avx2(layout_, values_.data(), permuted_.data(), work_.data());
+    solve_avx2(layout_, values_.data(), inverse_diagonal_.data(), permuted_.data(), work_.data());
   else
 #endif
-    solve_portable(layout_, values_.data(), permuted_.data(), work_.data());
+    solve_portable(layout_, values_.data(), inverse_diagonal_.data(), permuted_.data(),
+                   work_.data());
   (void)avx2;
   Eigen::VectorXd x(n);
   for (int k = 0; k < n; ++k) x[layout_.perm[k]] = permuted_[k];

@@ -42,6 +42,9 @@ class RoundedFactor {
  private:
   SupernodalLayout layout_;
   std::vector<float> values_;
+  //! 1 / L_kk of the rounded values, per column k of the permuted factor: a
+  //! multiplication in the solves instead of a division.
+  std::vector<double> inverse_diagonal_;
   std::vector<double> permuted_, work_;
 };
 
