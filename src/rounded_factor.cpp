@@ -35,7 +35,7 @@ __attribute__((always_inline)) inline void set_products(Doubles4& out, const flo
 // the group after next (eight columns on; four was 8 % slower). Measured on
 // a synthetic factor of 1,500 supernodes of 20 columns and 180 rows (5.4
 // million entries, 21.5 MB): 7.0 ms a solve without, 2.5 to 3.1 ms with.
-// The twisted camel's factor (5.35 million entries): 4.1 to 4.5 ms a solve
+// The twisted camel's factor (4.4 million entries): 4.1 to 4.5 ms a solve
 // with the factor in cache, 2.5 ms with; 4.9 to 5.0 ms on average in a
 // 24-frame run, 3.4 to 3.5 ms with. The 26k armadillo's, read from memory:
 // 16.0 ms, 12.6 ms with. The address is only a hint (prefetches do not
@@ -164,10 +164,11 @@ void solve_portable(const SupernodalLayout& f, const float* values, const double
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-// Measured on the twisted camel's factor (9,770 vertices, 4.1 million
-// entries, 1,752 supernodes), 105 solves in one run of 24 frames, against
-// CHOLMOD's double-precision solve of the same right-hand side: 0.63 of its
-// time (median; 0.59 to 0.67 between the quartiles).
+// Measured on the twisted camel's factor (9,770 vertices, 4.4 million
+// entries, 1,752 supernodes), every solve of one run of 24 frames against
+// CHOLMOD's double-precision solve of the same right-hand side: 0.43 of its
+// time (median of 277; 0.415 to 0.441 between the quartiles; 0.63 before
+// the prefetching). On the 100k-vertex tube's, 0.53 (median of 102).
 __attribute__((target("avx2"))) void solve_avx2(const SupernodalLayout& f, const float* values,
                                                 const double* inverse, double* y, double* w) {
   solve_supernodes(f, values, inverse, y, w);

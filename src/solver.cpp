@@ -43,7 +43,11 @@ class ScopedTimer {
 //! 130 s in all. With the factor rounded to single precision for the
 //! conjugate gradients (SparseCholesky::solve_rounded) an iteration costs
 //! 1/9.5 of a factorization on the camel instead of 1/7.4 (session 8, same
-//! limits).
+//! limits), and 1/17 once that solve prefetches the factor (session 10).
+//! Even so, 12 and 16 or 16 and 24 instead of 8 and 12 gained nothing
+//! there: the camel 4.45 and 5.18 iterations a frame against 4.55 (1.14,
+//! 1.14 and 1.09 factorizations), the 10k tube and the finger pair 1.05 or
+//! 1.00 factorizations a frame at all three.
 constexpr int kRefactorAfter = 8;
 constexpr int kMaxConjugateGradients = 12;
 

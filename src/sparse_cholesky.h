@@ -34,8 +34,8 @@ class SparseCholesky {
   //! A^-1 rhs with the last factor rounded to single precision (a relative
   //! error of about 1e-7 times the condition number): for preconditioning,
   //! where it is as good unless the matrix is nearly singular, and takes
-  //! about 0.6 of the time, the triangular solves being bound by reading the
-  //! factor. The rounded copy is made on
+  //! about 0.43 to 0.53 of the time, the triangular solves being bound by
+  //! reading the factor. The rounded copy is made on
   //! the first call after a factorization. The sums are taken in a fixed
   //! order, so the result is the same on every call. With a factor CHOLMOD
   //! did not make supernodal (it always is here), the exact solve.
