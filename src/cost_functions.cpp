@@ -1,5 +1,6 @@
 #include "cost_functions.h"
 
+#include "errors.h"
 #include "geometry.h"
 
 #include <algorithm>
@@ -114,20 +115,31 @@ bool ExampleWeightsCost::Evaluate(double const* const* x, double* residual,
 
 namespace {
 
+//! The n elements of a kind in `order`, or 0 .. n-1 when it is empty.
+std::vector<size_t> elements_in(const std::vector<int>& order, size_t n) {
+  std::vector<size_t> elements(n);
+  for (size_t k = 0; k < n; ++k) elements[k] = order.empty() ? k : static_cast<size_t>(order.at(k));
+  return elements;
+}
+
 //! Calls `visit(kind, element, weight, vertices, make)` for every element of
-//! the model in block order (edges, wedges, closed components); `make`
-//! creates the element's block reading its target from a given address.
+//! the model in block order (edges, wedges, closed components; edges and
+//! wedges as `order` says); `make` creates the element's block reading its
+//! target from a given address.
 template <typename Visit>
-void for_each_block(const ShellModel& model, Visit visit) {
+void for_each_block(const ShellModel& model, Visit visit, const BlockOrder& order = {}) {
   const ShellTopology& topology = model.topology();
   const ShellWeights& w = model.weights();
-  for (size_t e = 0; e < topology.edges.size(); ++e) {
+  if ((!order.edges.empty() && order.edges.size() != topology.edges.size()) ||
+      (!order.wedges.empty() && order.wedges.size() != topology.wedges.size()))
+    throw SolverError("internal: a block order needs one number per edge and per wedge");
+  for (size_t e : elements_in(order.edges, topology.edges.size())) {
     const Edge& edge = topology.edges[e];
     const double weight = w.stretch[e];
     visit(BlockKind::edge, e, weight, std::vector<int>{edge.i, edge.j},
           [weight](const double* target) { return EdgeLengthCost::Create(weight, target); });
   }
-  for (size_t i = 0; i < topology.wedges.size(); ++i) {
+  for (size_t i : elements_in(order.wedges, topology.wedges.size())) {
     const Wedge& wedge = topology.wedges[i];
     const double weight = w.bend[i];
     visit(BlockKind::wedge, i, weight, std::vector<int>{wedge.i, wedge.j, wedge.k, wedge.l},
@@ -160,10 +172,13 @@ const double* quantity(const ShellQuantities& q, BlockKind kind, size_t index) {
 
 void make_cost_blocks(
     const ShellModel& model, const ShellQuantities& targets,
-    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add) {
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add,
+    const BlockOrder& order) {
   for_each_block(
-      model, [&](BlockKind kind, size_t index, double, const std::vector<int>& vertices,
-                 const auto& make) { add(make(quantity(targets, kind, index)), vertices, kind); });
+      model,
+      [&](BlockKind kind, size_t index, double, const std::vector<int>& vertices,
+          const auto& make) { add(make(quantity(targets, kind, index)), vertices, kind); },
+      order);
 }
 
 void make_example_weight_blocks(

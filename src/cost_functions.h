@@ -93,13 +93,22 @@ class ExampleWeightsCost final : public ceres::CostFunction {
   std::vector<double> deltas_;  //!< per example
 };
 
+//! The order in which make_cost_blocks creates the edge and wedge blocks:
+//! element numbers of each kind (a permutation of the topology's), or empty
+//! for the topology's own order.
+struct BlockOrder {
+  std::vector<int> edges, wedges;
+};
+
 //! Creates every residual block of the model, reading its targets from
 //! `targets` (which must outlive the blocks), in a fixed order: edges,
-//! wedges, closed components. `add` takes ownership of each cost function
-//! and gets the mesh vertices of its parameter blocks, in order.
+//! wedges (each kind in `order`), closed components. `add` takes ownership
+//! of each cost function and gets the mesh vertices of its parameter blocks,
+//! in order.
 void make_cost_blocks(
     const ShellModel& model, const ShellQuantities& targets,
-    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add);
+    const std::function<void(ceres::CostFunction*, const std::vector<int>&, BlockKind)>& add,
+    const BlockOrder& order = {});
 
 //! The same blocks, in the same order, each wrapped in an ExampleWeightsCost
 //! of the model's examples: the energy as a function of positions and

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 namespace shellmorph {
@@ -30,6 +31,7 @@ struct LocalBlock {
   std::array<SlotPair, 10> pairs{};
   int pair_count = 0;
   bool edge = false;  //!< an edge-length block (vertices i, j)
+  int element = 0;    //!< its edge's or wedge's number in the model's topology
 };
 
 //! A volume block: touches every vertex of its component.
@@ -67,6 +69,82 @@ double edge_curvature(const Vec3& xi, const Vec3& xj, double residual, const dou
   const double w = (of_j ? 1.0 : -1.0) * Eigen::Map<const Vec3>(jacobian).dot(d) / l;
   const double c = residual * w / l;
   return std::isfinite(c) && c > 0 ? c : 0.0;
+}
+
+// Numbers the free vertices breadth first over the mesh's edges (each
+// component from its lowest-numbered vertex, neighbours in increasing
+// order), so that a block's vertices get nearby columns whatever the mesh's
+// own vertex order. Returns the column count; unknown_of gets each vertex's
+// column, or -1 for a fixed one.
+int number_columns(const ShellTopology& topology, const std::vector<bool>& fixed,
+                   std::vector<int>& unknown_of) {
+  const int n = topology.vertex_count;
+  std::vector<int> start(n + 1, 0), neighbours(2 * topology.edges.size());
+  for (const Edge& e : topology.edges) {
+    ++start[e.i + 1];
+    ++start[e.j + 1];
+  }
+  for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for (const Edge& e : topology.edges) {
+    neighbours[next[e.i]++] = e.j;
+    neighbours[next[e.j]++] = e.i;
+  }
+  for (int v = 0; v < n; ++v)
+    std::sort(neighbours.begin() + start[v], neighbours.begin() + start[v + 1]);
+  unknown_of.assign(n, -1);
+  std::vector<char> queued(n, 0);
+  std::vector<int> queue;
+  queue.reserve(n);
+  int columns = 0;
+  for (int root = 0; root < n; ++root) {
+    if (queued[root] || fixed.at(root)) continue;
+    queued[root] = 1;
+    queue.assign(1, root);
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int v = queue[q];
+      unknown_of[v] = columns++;
+      for (int k = start[v]; k < start[v + 1]; ++k) {
+        const int u = neighbours[k];
+        if (queued[u] || fixed.at(u)) continue;
+        queued[u] = 1;
+        queue.push_back(u);
+      }
+    }
+  }
+  return columns;
+}
+
+// The edges and the wedges each by their lowest column (number_columns),
+// blocks of fixed vertices only last, ties in the topology's order: a
+// column's blocks then lie near its neighbours' in memory, and the blocks'
+// cost functions are created, and so allocated, in that order.
+BlockOrder order_by_column(const ShellTopology& topology, const std::vector<int>& unknown_of) {
+  auto sorted = [&](size_t count, auto lowest_column) {
+    std::vector<int> key(count), order(count);
+    for (size_t k = 0; k < count; ++k) {
+      key[k] = lowest_column(k);
+      order[k] = static_cast<int>(k);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+    return order;
+  };
+  auto lowest = [&](std::initializer_list<int> vertices) {
+    int column = std::numeric_limits<int>::max();
+    for (int v : vertices)
+      if (unknown_of[v] >= 0) column = std::min(column, unknown_of[v]);
+    return column;
+  };
+  BlockOrder order;
+  order.edges = sorted(topology.edges.size(), [&](size_t k) {
+    const Edge& e = topology.edges[k];
+    return lowest({e.i, e.j});
+  });
+  order.wedges = sorted(topology.wedges.size(), [&](size_t k) {
+    const Wedge& w = topology.wedges[k];
+    return lowest({w.i, w.j, w.k, w.l});
+  });
+  return order;
 }
 
 }  // namespace
@@ -144,11 +222,8 @@ struct ShellLinearization::Impl {
 ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>& fixed,
                                int thread_count)
     : threads(std::max(1, thread_count)), targets(model.rest()) {
-  const ShellTopology& topology = model.topology();
-  unknown_of.assign(topology.vertex_count, -1);
-  for (int v = 0; v < topology.vertex_count; ++v)
-    if (!fixed.at(v)) unknown_of[v] = columns++;
-
+  columns = number_columns(model.topology(), fixed, unknown_of);
+  const BlockOrder order = order_by_column(model.topology(), unknown_of);
   make_cost_blocks(
       model, targets,
       [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind kind) {
@@ -164,9 +239,12 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
         block.cost.reset(cost);
         block.size = static_cast<int>(vertices.size());
         block.edge = kind == BlockKind::edge;
+        const size_t k = local.size();  // edges first, then wedges (make_cost_blocks)
+        block.element = block.edge ? order.edges[k] : order.wedges[k - order.edges.size()];
         std::copy(vertices.begin(), vertices.end(), block.vertices.begin());
         local.push_back(std::move(block));
-      });
+      },
+      order);
   for (LocalBlock& block : local)
     for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
   block_columns.assign(local.size(), {-1, -1, -1, -1});
@@ -193,14 +271,15 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
 void ShellLinearization::Impl::build_weight_columns(const ShellModel& model) {
   const ShellWeights& w = model.weights();
   const int k = model.example_count();
-  const size_t edges = w.stretch.size();
   local_weight_columns.assign(k, std::vector<double>(local.size()));
   volume_weight_columns.assign(k, std::vector<double>(volumes.size()));
   for (int i = 0; i < k; ++i) {
     const ShellQuantities& delta = model.example_delta(i);
-    for (size_t b = 0; b < local.size(); ++b)
-      local_weight_columns[i][b] = b < edges ? -w.stretch[b] * delta.lengths[b]
-                                             : -w.bend[b - edges] * delta.angles[b - edges];
+    for (size_t b = 0; b < local.size(); ++b) {
+      const int e = local[b].element;
+      local_weight_columns[i][b] =
+          local[b].edge ? -w.stretch[e] * delta.lengths[e] : -w.bend[e] * delta.angles[e];
+    }
     for (size_t c = 0; c < volumes.size(); ++c)
       volume_weight_columns[i][c] = -w.volume[c] * delta.volumes[c];
   }

@@ -32,7 +32,9 @@ class ShellLinearization {
 
   //! 3 x the free vertices.
   int unknowns() const;
-  //! The first unknown of a vertex's three, or -1 when it is fixed.
+  //! The first unknown of a vertex's three, or -1 when it is fixed. The free
+  //! vertices are numbered breadth first over the mesh's edges, not in the
+  //! mesh's order, and the blocks kept in that order (linearization.cpp).
   int unknown_of(int vertex) const;
   int volume_count() const;
 

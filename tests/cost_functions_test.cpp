@@ -2,6 +2,7 @@
 // random elements including nearly flat and nearly folded wedges.
 
 #include "cost_functions.h"
+#include "errors.h"
 #include "geometry.h"
 #include "test_meshes.h"
 
@@ -199,6 +200,56 @@ TEST(CostFunctions, ExampleWeightBlocksAreTheEnergyAtTheBlendedTargets) {
   const double expected = shell_energy(model, model.targets(alpha), x).total();
   EXPECT_NEAR(energy, expected, 1e-12 * expected);
   EXPECT_GT(expected, 0);
+}
+
+TEST(CostFunctions, BlocksComeInTheOrderAsked) {
+  // Edges and wedges each in the given order (here reversed), each block
+  // reading its own element's target, then the volume; a wrong-sized order
+  // is refused.
+  TriangleMesh box = unit_box();
+  for (size_t v = 0; v < box.positions.size(); ++v)  // every length and angle its own
+    box.positions[v] += 0.05 * Vec3(std::sin(1.0 + v), std::cos(2.0 * v), std::sin(0.7 * v));
+  const ShellModel model(box, {&box}, Stiffness{});
+  const ShellTopology& topology = model.topology();
+  const ShellQuantities targets = measure_shell(topology, box.positions);
+  BlockOrder order;
+  for (int k = static_cast<int>(topology.edges.size()) - 1; k >= 0; --k) order.edges.push_back(k);
+  for (int k = static_cast<int>(topology.wedges.size()) - 1; k >= 0; --k) order.wedges.push_back(k);
+  std::vector<std::vector<int>> seen;
+  std::vector<BlockKind> kinds;
+  make_cost_blocks(
+      model, targets,
+      [&](ceres::CostFunction* cost, const std::vector<int>& vertices, BlockKind kind) {
+        std::unique_ptr<ceres::CostFunction> owned(cost);
+        std::vector<const double*> parameters;
+        for (int v : vertices) parameters.push_back(box.positions[v].data());
+        double r = 1;
+        ASSERT_TRUE(cost->Evaluate(parameters.data(), &r, nullptr));
+        EXPECT_NEAR(r, 0.0, 1e-12) << "a block reads another element's target";
+        seen.push_back(vertices);
+        kinds.push_back(kind);
+      },
+      order);
+  const size_t edges = topology.edges.size(), wedges = topology.wedges.size();
+  ASSERT_EQ(seen.size(), edges + wedges + 1);
+  for (size_t k = 0; k < edges; ++k) {
+    const Edge& e = topology.edges[order.edges[k]];
+    EXPECT_EQ(kinds[k], BlockKind::edge);
+    EXPECT_EQ(seen[k], (std::vector<int>{e.i, e.j})) << k;
+  }
+  for (size_t k = 0; k < wedges; ++k) {
+    const Wedge& w = topology.wedges[order.wedges[k]];
+    EXPECT_EQ(kinds[edges + k], BlockKind::wedge);
+    EXPECT_EQ(seen[edges + k], (std::vector<int>{w.i, w.j, w.k, w.l})) << k;
+  }
+  EXPECT_EQ(kinds.back(), BlockKind::volume);
+  order.wedges.pop_back();
+  EXPECT_THROW(
+      make_cost_blocks(
+          model, targets,
+          [](ceres::CostFunction* cost, const std::vector<int>&, BlockKind) { delete cost; },
+          order),
+      SolverError);
 }
 
 }  // namespace
