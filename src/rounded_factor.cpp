@@ -1,8 +1,11 @@
 #include "rounded_factor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <thread>
 
 namespace shellmorph {
 namespace {
@@ -47,17 +50,18 @@ __attribute__((always_inline)) inline void prefetch(std::uintptr_t base, int flo
   __builtin_prefetch(reinterpret_cast<const void*>(base + static_cast<std::uintptr_t>(floats) * 4));
 }
 
-// L z = y and then L^T x = z on the permuted vector y, in place, one
-// supernode at a time: its rows are gathered into w, solved against its
-// dense block four columns at a time (one pass over w per four columns),
-// and scattered back. Inlined into the two kernels below, which differ only
-// in the instructions the compiler may use; neither fuses a multiply and an
-// add (-ffp-contract=off for this file, CMakeLists.txt), so both round alike.
-__attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayout& f,
-                                                            const float* values,
-                                                            const double* inverse, double* y,
-                                                            double* w) {
-  for (int s = 0; s < f.supernodes; ++s) {
+// L z = y (forward) and L^T x = z (backward) on the permuted vector y, in
+// place, for the supernodes begin .. end-1 (backward: from end-1 down): each
+// supernode's rows are gathered into w, solved against its dense block four
+// columns at a time (one pass over w per four columns), and scattered back.
+// Inlined into the two kernels below, which differ only in the instructions
+// the compiler may use; neither fuses a multiply and an add
+// (-ffp-contract=off for this file, CMakeLists.txt), so both round alike.
+__attribute__((always_inline)) inline void forward_supernodes(const SupernodalLayout& f,
+                                                              const float* values,
+                                                              const double* inverse, double* y,
+                                                              double* w, int begin, int end) {
+  for (int s = begin; s < end; ++s) {
     const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
     const int* row = f.rows + f.pi[s];
     const float* block = values + f.px[s];
@@ -100,7 +104,13 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
     }
     for (int i = 0; i < height; ++i) y[row[i]] = w[i];
   }
-  for (int s = f.supernodes - 1; s >= 0; --s) {
+}
+
+__attribute__((always_inline)) inline void backward_supernodes(const SupernodalLayout& f,
+                                                               const float* values,
+                                                               const double* inverse, double* y,
+                                                               double* w, int begin, int end) {
+  for (int s = end - 1; s >= begin; --s) {
     const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
     const int* row = f.rows + f.pi[s];
     const float* block = values + f.px[s];
@@ -158,9 +168,13 @@ __attribute__((always_inline)) inline void solve_supernodes(const SupernodalLayo
   }
 }
 
-void solve_portable(const SupernodalLayout& f, const float* values, const double* inverse,
-                    double* y, double* w) {
-  solve_supernodes(f, values, inverse, y, w);
+void forward_portable(const SupernodalLayout& f, const float* values, const double* inverse,
+                      double* y, double* w, int begin, int end) {
+  forward_supernodes(f, values, inverse, y, w, begin, end);
+}
+void backward_portable(const SupernodalLayout& f, const float* values, const double* inverse,
+                       double* y, double* w, int begin, int end) {
+  backward_supernodes(f, values, inverse, y, w, begin, end);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -169,12 +183,21 @@ void solve_portable(const SupernodalLayout& f, const float* values, const double
 // CHOLMOD's double-precision solve of the same right-hand side: 0.43 of its
 // time (median of 277; 0.415 to 0.441 between the quartiles; 0.63 before
 // the prefetching). On the 100k-vertex tube's, 0.53 (median of 102).
-__attribute__((target("avx2"))) void solve_avx2(const SupernodalLayout& f, const float* values,
-                                                const double* inverse, double* y, double* w) {
-  solve_supernodes(f, values, inverse, y, w);
+__attribute__((target("avx2"))) void forward_avx2(const SupernodalLayout& f, const float* values,
+                                                  const double* inverse, double* y, double* w,
+                                                  int begin, int end) {
+  forward_supernodes(f, values, inverse, y, w, begin, end);
+}
+__attribute__((target("avx2"))) void backward_avx2(const SupernodalLayout& f, const float* values,
+                                                   const double* inverse, double* y, double* w,
+                                                   int begin, int end) {
+  backward_supernodes(f, values, inverse, y, w, begin, end);
 }
 #define SHELLMORPH_HAVE_AVX2_KERNEL 1
 #endif
+
+typedef void (*Pass)(const SupernodalLayout&, const float*, const double*, double*, double*, int,
+                     int);
 
 }  // namespace
 
@@ -188,6 +211,11 @@ bool RoundedFactor::avx2_supported() {
 }
 
 void RoundedFactor::round(const SupernodalLayout& layout, const double* values, std::size_t count) {
+  if (layout.super != layout_.super || layout.supernodes != layout_.supernodes ||
+      layout.pi != layout_.pi || layout.rows != layout_.rows || layout.size != layout_.size) {
+    layout_ = layout;
+    split();
+  }
   layout_ = layout;
   values_.resize(count);
   std::transform(values, values + count, values_.begin(),
@@ -204,22 +232,168 @@ void RoundedFactor::round(const SupernodalLayout& layout, const double* values, 
   }
 }
 
-Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, Kernel kernel) {
-  const int n = layout_.size;
+// The supernodes' elimination tree: a supernode's parent holds the first row
+// below its own columns. CHOLMOD numbers it in postorder, so a subtree is a
+// range of supernodes ending at its root. The two groups are sets of whole
+// subtrees, found by moving the root of the largest subtree into the top
+// while that lowers the estimated time of a solve, max(group 0, group 1) +
+// top, counted in factor entries; the subtrees are dealt to the lighter
+// group, largest first.
+void RoundedFactor::split() {
+  const SupernodalLayout& f = layout_;
+  for (Group& g : groups_) g.ranges.clear();
+  top_.clear();
+  parallel_work_ = total_work_ = 0;
+  const int n = f.supernodes;
+  std::vector<int> supernode_of(f.size), parent(n, -1), first(n), count(n, 1);
+  std::vector<double> work(n);
+  for (int s = 0; s < n; ++s) {
+    for (int k = f.super[s]; k < f.super[s + 1]; ++k) supernode_of[k] = s;
+    first[s] = s;
+  }
+  for (int s = 0; s < n; ++s) {
+    const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
+    work[s] += static_cast<double>(columns) * height;
+    if (height > columns) parent[s] = supernode_of[f.rows[f.pi[s] + columns]];
+    const int p = parent[s];
+    if (p < 0) continue;
+    if (p <= s) {  // not in postorder: no split, every supernode in the top
+      for (int t = 0; t < n; ++t) top_.push_back(t);
+      parallel_work_ = total_work_ = 1;
+      return;
+    }
+    work[p] += work[s];
+    count[p] += count[s];
+    first[p] = std::min(first[p], first[s]);
+  }
+  for (int s = 0; s < n; ++s)
+    if (count[s] != s - first[s] + 1) {  // a subtree that is not a range
+      for (int t = 0; t < n; ++t) top_.push_back(t);
+      parallel_work_ = total_work_ = 1;
+      return;
+    }
+  std::vector<std::vector<int>> children(n);
+  std::vector<int> frontier;
+  for (int s = 0; s < n; ++s) {
+    if (parent[s] >= 0)
+      children[parent[s]].push_back(s);
+    else
+      frontier.push_back(s);
+  }
+  std::vector<int> top, best_top;
+  std::vector<int> best_frontier = frontier;
+  double top_work = 0, best_cost = std::numeric_limits<double>::infinity();
+  auto deal = [&](std::vector<int> subtrees, std::vector<int>* group0, std::vector<int>* group1) {
+    std::stable_sort(subtrees.begin(), subtrees.end(),
+                     [&](int a, int b) { return work[a] > work[b]; });
+    double load[2] = {0, 0};
+    for (int r : subtrees) {
+      const int g = load[1] < load[0] ? 1 : 0;
+      load[g] += work[r];
+      if (group0) (g == 0 ? group0 : group1)->push_back(r);
+    }
+    return std::max(load[0], load[1]);
+  };
+  for (int step = 0; step < 256 && !frontier.empty(); ++step) {
+    const double cost = deal(frontier, nullptr, nullptr) + top_work;
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_top = top;
+      best_frontier = frontier;
+    }
+    const auto largest = std::max_element(frontier.begin(), frontier.end(),
+                                          [&](int a, int b) { return work[a] < work[b]; });
+    const int root = *largest;
+    frontier.erase(largest);
+    top.push_back(root);
+    top_work += work[root];
+    for (int c : children[root]) top_work -= work[c];
+    frontier.insert(frontier.end(), children[root].begin(), children[root].end());
+  }
+  std::vector<int> roots[2];
+  deal(best_frontier, &roots[0], &roots[1]);
+  for (int g = 0; g < 2; ++g) {
+    std::sort(roots[g].begin(), roots[g].end());
+    for (int r : roots[g]) groups_[g].ranges.push_back({first[r], r + 1});
+  }
+  top_ = best_top;
+  std::sort(top_.begin(), top_.end());
+  parallel_work_ = best_cost;
+  total_work_ = 0;
+  for (int s = 0; s < n; ++s)
+    if (parent[s] < 0) total_work_ += work[s];
+}
+
+Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Kernel kernel) {
+  const SupernodalLayout& f = layout_;
+  const int n = f.size;
   permuted_.resize(n);
   work_.resize(n);
-  for (int k = 0; k < n; ++k) permuted_[k] = rhs[layout_.perm[k]];
-  const bool avx2 = kernel != Kernel::portable && avx2_supported();
+  for (int k = 0; k < n; ++k) permuted_[k] = rhs[f.perm[k]];
+  Pass forward = forward_portable, backward = backward_portable;
 #ifdef SHELLMORPH_HAVE_AVX2_KERNEL
-  if (avx2)
-    solve_avx2(layout_, values_.data(), inverse_diagonal_.data(), permuted_.data(), work_.data());
-  else
+  if (kernel != Kernel::portable && avx2_supported()) {
+    forward = forward_avx2;
+    backward = backward_avx2;
+  }
 #endif
-    solve_portable(layout_, values_.data(), inverse_diagonal_.data(), permuted_.data(),
-                   work_.data());
-  (void)avx2;
+  (void)kernel;
+  double* y = permuted_.data();
+  const float* values = values_.data();
+  const double* inverse = inverse_diagonal_.data();
+  // Group 1 works on its own copy of y, whose top rows start at 0 as they do
+  // in y: each group's updates of the top rows are summed apart and added to
+  // them in a fixed order, so the bits do not depend on the thread count.
+  held_.clear();
+  for (int s : top_)
+    for (int k = f.super[s]; k < f.super[s + 1]; ++k) {
+      held_.push_back(y[k]);
+      y[k] = 0;
+    }
+  side_.assign(permuted_.begin(), permuted_.end());
+  side_work_.resize(n);
+  auto pass = [&](Pass run, int g, double* vector, double* w) {
+    for (const auto& [begin, end] : groups_[g].ranges)
+      run(f, values, inverse, vector, w, begin, end);
+  };
+  // Between the groups' passes: their updates of the top rows added up, the
+  // top solved forward and then backward.
+  auto middle = [&] {
+    for (const auto& [begin, end] : groups_[1].ranges)
+      for (int k = f.super[begin]; k < f.super[end]; ++k) y[k] = side_[k];
+    std::size_t i = 0;
+    for (int s : top_)
+      for (int k = f.super[s]; k < f.super[s + 1]; ++k) y[k] = (held_[i++] + y[k]) + side_[k];
+    for (int s : top_) forward(f, values, inverse, y, work_.data(), s, s + 1);
+    for (auto s = top_.rbegin(); s != top_.rend(); ++s)
+      backward(f, values, inverse, y, work_.data(), *s, *s + 1);
+  };
+  if (threads > 1 && uses_two_threads()) {
+    // One helper thread for both of group 1's passes (starting a thread
+    // costs about 0.05 ms here); it waits for the top in between. Group 1's
+    // backward pass writes only its own rows of y, as group 0's does.
+    std::atomic<int> stage{0};
+    std::thread helper([&] {
+      pass(forward, 1, side_.data(), side_work_.data());
+      stage.store(1, std::memory_order_release);
+      while (stage.load(std::memory_order_acquire) != 2) std::this_thread::yield();
+      pass(backward, 1, y, side_work_.data());
+    });
+    pass(forward, 0, y, work_.data());
+    while (stage.load(std::memory_order_acquire) != 1) std::this_thread::yield();
+    middle();
+    stage.store(2, std::memory_order_release);
+    pass(backward, 0, y, work_.data());
+    helper.join();
+  } else {
+    pass(forward, 0, y, work_.data());
+    pass(forward, 1, side_.data(), side_work_.data());
+    middle();
+    pass(backward, 0, y, work_.data());
+    pass(backward, 1, y, side_work_.data());
+  }
   Eigen::VectorXd x(n);
-  for (int k = 0; k < n; ++k) x[layout_.perm[k]] = permuted_[k];
+  for (int k = 0; k < n; ++k) x[f.perm[k]] = permuted_[k];
   return x;
 }
 

@@ -2,12 +2,14 @@
 // preconditioner of the conjugate gradients. Their triangular solves are
 // bound by reading the factor; in single precision it is half the bytes.
 // The vectors stay in double precision, and the sums are taken in a fixed
-// order: every call, on every x86-64 processor, gives the same bits.
+// order: every call, on every x86-64 processor and with any thread count,
+// gives the same bits.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace shellmorph {
@@ -35,9 +37,20 @@ class RoundedFactor {
   //! processor has it; tests pick one (avx2 is portable where the processor
   //! does not have it).
   enum class Kernel { automatic, portable, avx2 };
-  //! A^-1 rhs with the rounded factor.
-  Eigen::VectorXd solve(const Eigen::VectorXd& rhs, Kernel kernel = Kernel::automatic);
+  //! A^-1 rhs with the rounded factor, on up to two threads (split()); the
+  //! bits do not depend on `threads`.
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs, int threads = 1,
+                        Kernel kernel = Kernel::automatic);
   static bool avx2_supported();
+  //! The share of the factor's entries that a solve on two threads reads
+  //! one after the other: the larger group's and the top's (split()); 1
+  //! when the supernodes cannot be split.
+  double two_thread_share() const { return total_work_ > 0 ? parallel_work_ / total_work_ : 1; }
+  //! solve() uses a second thread when given one: the factor splits, and
+  //! the thread saves more than it costs.
+  bool uses_two_threads() const {
+    return !groups_[1].ranges.empty() && total_work_ - parallel_work_ > kSavedWork;
+  }
 
  private:
   SupernodalLayout layout_;
@@ -46,6 +59,25 @@ class RoundedFactor {
   //! multiplication in the solves instead of a division.
   std::vector<double> inverse_diagonal_;
   std::vector<double> permuted_, work_;
+
+  //! Splits the supernodes into two groups of whole subtrees of the
+  //! elimination tree, which the passes solve side by side, and the
+  //! supernodes above them, the top, solved after them (forward) or before
+  //! them (backward) on one thread. Depends on the layout only.
+  void split();
+  struct Group {
+    std::vector<std::pair<int, int>> ranges;  //!< supernodes [first, last + 1) of its subtrees
+  };
+  Group groups_[2];
+  std::vector<int> top_;  //!< ascending
+  //! The larger group's entries plus the top's: a solve's work on two threads.
+  double parallel_work_ = 0, total_work_ = 0;
+  //! The second thread must save reading this many entries: starting and
+  //! joining it takes about 0.05 ms on the project's machine, and a solve
+  //! 0.45 to 0.65 ns an entry, both passes (rounded_factor.cpp's figures).
+  static constexpr double kSavedWork = 1e5;
+  //! The top rows of y as they came, group 1's copy of y, its work space.
+  std::vector<double> held_, side_, side_work_;
 };
 
 }  // namespace shellmorph

@@ -93,6 +93,7 @@ struct FrameSolver::Impl {
   const ShellModel& model;
   SolverOptions options;
   double length_scale;
+  int threads;  //!< for evaluation and the rounded triangular solves
   ShellLinearization linearization;
   int unknowns = 0;
   std::unique_ptr<SparseCholesky> cholesky;  //!< J^T J of the local blocks; none if no unknowns
@@ -143,7 +144,8 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
     : model(m),
       options(o),
       length_scale(scale),
-      linearization(m, fixed, o.threads > 0 ? o.threads : hardware_threads()) {
+      threads(o.threads > 0 ? o.threads : hardware_threads()),
+      linearization(m, fixed, threads) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
       !(options.cost_tolerance >= 0) || !(options.remaining_tolerance >= 0) ||
       !(options.initial_damping > 0) || !(scale > 0) || options.threads < 0)
@@ -195,7 +197,7 @@ void FrameSolver::Impl::add_volume_rows(Eigen::VectorXd& y) const {
 
 Eigen::VectorXd FrameSolver::Impl::precondition(const Eigen::VectorXd& r, bool rounded) {
   if (unknowns == 0) return r;  // only alpha is unknown: nothing to precondition
-  Eigen::VectorXd y = rounded ? cholesky->solve_rounded(r) : cholesky->solve(r).col(0);
+  Eigen::VectorXd y = rounded ? cholesky->solve_rounded(r, threads) : cholesky->solve(r).col(0);
   if (volume_rows.cols() > 0) add_volume_rows(y);
   return y;
 }

@@ -127,7 +127,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
   return result;
 }
 
-Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs,
+Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs, int threads,
                                               RoundedFactor::Kernel kernel) {
   const cholmod_factor& f = *cholmod_->factor;
   if (!f.is_super || !f.is_ll) return solve(rhs);  // not with common.supernodal set
@@ -143,7 +143,7 @@ Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs,
     rounded_.round(layout, static_cast<const double*>(f.x), f.xsize);
     rounded_current_ = true;
   }
-  return rounded_.solve(rhs, kernel);
+  return rounded_.solve(rhs, threads, kernel);
 }
 
 Eigen::VectorXd SparseCholesky::multiply(const Eigen::VectorXd& p) {

@@ -39,9 +39,12 @@ class SparseCholesky {
   //! the first call after a factorization. The sums are taken in a fixed
   //! order, so the result is the same on every call. With a factor CHOLMOD
   //! did not make supernodal (it always is here), the exact solve.
+  //! On up to `threads` threads, with the same bits for any count.
   //! `kernel` is for tests (RoundedFactor).
-  Eigen::VectorXd solve_rounded(const Eigen::VectorXd& rhs,
+  Eigen::VectorXd solve_rounded(const Eigen::VectorXd& rhs, int threads = 1,
                                 RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
+  //! The rounded copy of the last factor (made by solve_rounded), for tests.
+  const RoundedFactor& rounded() const { return rounded_; }
   //! A p with the current values (both triangles).
   Eigen::VectorXd multiply(const Eigen::VectorXd& p);
 

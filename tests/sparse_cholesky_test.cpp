@@ -138,10 +138,33 @@ TEST(SparseCholesky, RoundedSolveKernelsGiveTheSameBits) {
   factor(cholesky, g);
   for (int k = 0; k < 3; ++k) {
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
-    const Eigen::VectorXd portable = cholesky.solve_rounded(rhs, RoundedFactor::Kernel::portable);
-    const Eigen::VectorXd avx2 = cholesky.solve_rounded(rhs, RoundedFactor::Kernel::avx2);
+    const Eigen::VectorXd portable =
+        cholesky.solve_rounded(rhs, 1, RoundedFactor::Kernel::portable);
+    const Eigen::VectorXd avx2 = cholesky.solve_rounded(rhs, 1, RoundedFactor::Kernel::avx2);
     EXPECT_GT((portable - cholesky.solve(rhs)).norm(), 0.0) << "rounded";
     EXPECT_EQ(portable, avx2);
+  }
+}
+
+TEST(SparseCholesky, RoundedSolveOnTwoThreadsGivesTheSameBits) {
+  // The elimination tree splits into two groups of subtrees solved side by
+  // side; their updates of the rows above them are summed apart and added in
+  // a fixed order, so one thread gives the same bits (and --threads cannot
+  // change the output).
+  const GridLaplacian g(120, 0.5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  factor(cholesky, g);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+    const Eigen::VectorXd one = cholesky.solve_rounded(rhs, 1);
+    ASSERT_TRUE(cholesky.rounded().uses_two_threads());
+    EXPECT_LT(cholesky.rounded().two_thread_share(), 0.7) << "the groups are balanced";
+    const Eigen::VectorXd two = cholesky.solve_rounded(rhs, 2);
+    const Eigen::VectorXd exact = cholesky.solve(rhs);
+    EXPECT_EQ(one, two);
+    EXPECT_LT((two - exact).norm(), 1e-5 * exact.norm());
+    EXPECT_GT((two - exact).norm(), 0.0) << "rounded";
+    EXPECT_EQ(cholesky.solve_rounded(rhs, 2, RoundedFactor::Kernel::portable), two);
   }
 }
 
