@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -14,7 +15,8 @@ inline int hardware_threads() {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
-//! Runs body(begin, end) over `threads` ranges covering [0, count).
+//! Runs body(begin, end) over `threads` ranges covering [0, count); ranges
+//! whose thread cannot be started run on the calling thread.
 //! \pre body does not throw
 template <typename Body>
 void parallel_for(int count, int threads, const Body& body) {
@@ -24,14 +26,19 @@ void parallel_for(int count, int threads, const Body& body) {
     body(0, count);
     return;
   }
+  auto range = [count, threads, &body](int t) {
+    body(static_cast<int>(static_cast<long long>(count) * t / threads),
+         static_cast<int>(static_cast<long long>(count) * (t + 1) / threads));
+  };
   std::vector<std::thread> workers;
   workers.reserve(threads - 1);
-  for (int t = 1; t < threads; ++t)
-    workers.emplace_back([&body, count, threads, t] {
-      body(static_cast<int>(static_cast<long long>(count) * t / threads),
-           static_cast<int>(static_cast<long long>(count) * (t + 1) / threads));
-    });
-  body(0, static_cast<int>(static_cast<long long>(count) / threads));
+  int t = 1;
+  try {
+    for (; t < threads; ++t) workers.emplace_back(range, t);
+  } catch (const std::system_error&) {  // no more threads: the rest runs here
+    for (; t < threads; ++t) range(t);
+  }
+  range(0);
   for (std::thread& w : workers) w.join();
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <system_error>
 #include <thread>
 
 namespace shellmorph {
@@ -368,17 +369,23 @@ Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Ke
     for (auto s = top_.rbegin(); s != top_.rend(); ++s)
       backward(f, values, inverse, y, work_.data(), *s, *s + 1);
   };
+  std::atomic<int> stage{0};
+  std::thread helper;
   if (threads > 1 && uses_two_threads()) {
     // One helper thread for both of group 1's passes (starting a thread
     // costs about 0.05 ms here); it waits for the top in between. Group 1's
     // backward pass writes only its own rows of y, as group 0's does.
-    std::atomic<int> stage{0};
-    std::thread helper([&] {
-      pass(forward, 1, side_.data(), side_work_.data());
-      stage.store(1, std::memory_order_release);
-      while (stage.load(std::memory_order_acquire) != 2) std::this_thread::yield();
-      pass(backward, 1, y, side_work_.data());
-    });
+    try {
+      helper = std::thread([&] {
+        pass(forward, 1, side_.data(), side_work_.data());
+        stage.store(1, std::memory_order_release);
+        while (stage.load(std::memory_order_acquire) != 2) std::this_thread::yield();
+        pass(backward, 1, y, side_work_.data());
+      });
+    } catch (const std::system_error&) {  // no thread to be had: all on this one
+    }
+  }
+  if (helper.joinable()) {
     pass(forward, 0, y, work_.data());
     while (stage.load(std::memory_order_acquire) != 1) std::this_thread::yield();
     middle();

@@ -18,4 +18,23 @@ check "--threads 2 writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "
 check "--threads 3 writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "$WORK/t3.glb"
 expect_failure 1 "--threads" -- "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
   --threads -1 -o "$WORK/x.glb"
+
+# Where no thread can be started (a container's process limit), the work
+# runs on the calling thread: the same bytes, not an error. The limit holds
+# for users other than root, so the run is nobody's, limited to 1 process.
+# (No leak check there: LeakSanitizer needs a thread of its own.)
+if [[ $(id -u) -eq 0 ]] && command -v runuser > /dev/null && command -v prlimit > /dev/null; then
+  limited=$WORK/limited
+  mkdir "$limited"
+  cp "$WORK/tube.obj" "$WORK/bent.obj" "$WORK/pins.txt" "$limited/"
+  chmod 755 "$WORK"
+  chmod 777 "$limited"
+  expect_success "--threads 2 with no thread to be had" -- runuser -u nobody -- \
+    env ASAN_OPTIONS=detect_leaks=0 OPENBLAS_NUM_THREADS=1 prlimit --nproc=1 \
+    "$SHELLMORPH" interpolate "$limited/tube.obj" "$limited/bent.obj" --pins "$limited/pins.txt" \
+    --frames 5 --threads 2 -o "$limited/t2.glb"
+  check "... writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "$limited/t2.glb"
+else
+  echo "# not run: the process-limit check needs root, runuser and prlimit"
+fi
 cli_finish
