@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <system_error>
 #include <thread>
 
@@ -212,12 +213,11 @@ bool RoundedFactor::avx2_supported() {
 }
 
 void RoundedFactor::round(const SupernodalLayout& layout, const double* values, std::size_t count) {
-  if (layout.super != layout_.super || layout.supernodes != layout_.supernodes ||
-      layout.pi != layout_.pi || layout.rows != layout_.rows || layout.size != layout_.size) {
-    layout_ = layout;
-    split();
-  }
+  const bool new_layout = layout.super != layout_.super ||
+                          layout.supernodes != layout_.supernodes || layout.pi != layout_.pi ||
+                          layout.rows != layout_.rows || layout.size != layout_.size;
   layout_ = layout;
+  if (new_layout) split();
   values_.resize(count);
   std::transform(values, values + count, values_.begin(),
                  [](double v) { return static_cast<float>(v); });
@@ -246,6 +246,12 @@ void RoundedFactor::split() {
   top_.clear();
   parallel_work_ = total_work_ = 0;
   const int n = f.supernodes;
+  // No split: every supernode in the top, solved on one thread.
+  auto unsplit = [&] {
+    top_.resize(n);
+    std::iota(top_.begin(), top_.end(), 0);
+    parallel_work_ = total_work_ = 1;
+  };
   std::vector<int> supernode_of(f.size), parent(n, -1), first(n), count(n, 1);
   std::vector<double> work(n);
   for (int s = 0; s < n; ++s) {
@@ -258,21 +264,13 @@ void RoundedFactor::split() {
     if (height > columns) parent[s] = supernode_of[f.rows[f.pi[s] + columns]];
     const int p = parent[s];
     if (p < 0) continue;
-    if (p <= s) {  // not in postorder: no split, every supernode in the top
-      for (int t = 0; t < n; ++t) top_.push_back(t);
-      parallel_work_ = total_work_ = 1;
-      return;
-    }
+    if (p <= s) return unsplit();  // not in postorder
     work[p] += work[s];
     count[p] += count[s];
     first[p] = std::min(first[p], first[s]);
   }
   for (int s = 0; s < n; ++s)
-    if (count[s] != s - first[s] + 1) {  // a subtree that is not a range
-      for (int t = 0; t < n; ++t) top_.push_back(t);
-      parallel_work_ = total_work_ = 1;
-      return;
-    }
+    if (count[s] != s - first[s] + 1) return unsplit();  // a subtree that is not a range
   std::vector<std::vector<int>> children(n);
   std::vector<int> frontier;
   for (int s = 0; s < n; ++s) {
