@@ -154,6 +154,8 @@ struct ShellLinearization::Impl {
   void build_pattern();
   void build_gathers();
   bool evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians);
+  //! Evaluates local blocks [begin, end) (evaluate_blocks' thread body).
+  void evaluate_range(const std::vector<Vec3>& x, bool with_jacobians, int begin, int end);
   double sum_local_energy() const;
   double add_volumes(const std::vector<Vec3>& x, Eigen::VectorXd* gradient,
                      Eigen::MatrixXd* volume_rows);
@@ -178,6 +180,29 @@ struct ShellLinearization::Impl {
         for (int k = 0; k < Outputs; ++k)
           for (int d = 0; d < 3; ++d) out[k][3 * u + d] = sum[3 * k + d];
       }
+    });
+  }
+  //! Runs body(begin, end) over ranges of the local blocks on up to
+  //! `thread_count` threads, each thread taking the same share of the edges
+  //! and of the wedges: a wedge (three cross products and an atan2) costs
+  //! several edges (a square root), and the edges come first, so contiguous
+  //! halves of the blocks left one thread with nearly all the work.
+  //! Measured on the camel of bench/scale.sh (58,608 blocks): an energy
+  //! evaluation took 3.0 ms on one thread or two that way, and takes
+  //! 1.7-1.8 ms on two this way (3.1-3.4 on one); with the Jacobians 2.5-2.6
+  //! ms (4.7 on one).
+  template <typename Body>
+  void for_block_shares(int thread_count, const Body& body) const {
+    const int count = static_cast<int>(local.size());
+    const int wedge_blocks = count - edge_blocks;
+    parallel_for(count, thread_count, [&](int begin, int end) {
+      // [begin, end) as a share of [0, count), applied to the edges and to
+      // the wedges; consecutive ranges' shares meet, so they cover each once.
+      auto share = [count](int first, int size, int at) {
+        return first + static_cast<int>(static_cast<long long>(size) * at / count);
+      };
+      body(share(0, edge_blocks, begin), share(0, edge_blocks, end));
+      body(share(edge_blocks, wedge_blocks, begin), share(edge_blocks, wedge_blocks, end));
     });
   }
   void build_weight_columns(const ShellModel& model);
@@ -387,26 +412,30 @@ void ShellLinearization::Impl::build_gathers() {
 }
 
 bool ShellLinearization::Impl::evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians) {
-  parallel_for(static_cast<int>(local.size()), threads, [&](int begin, int end) {
-    double* jacobian_slots[4];
-    const double* parameters[4];
-    for (int b = begin; b < end; ++b) {
-      const LocalBlock& block = local[b];
-      double* jacobian = &jacobians[12 * b];
-      for (int s = 0; s < block.size; ++s) {
-        parameters[s] = x[block.vertices[s]].data();
-        jacobian_slots[s] = block.unknown[s] >= 0 ? jacobian + 3 * s : nullptr;
-      }
-      evaluated[b] = block.cost->Evaluate(parameters, &residuals[b],
-                                          with_jacobians ? jacobian_slots : nullptr);
-      if (with_jacobians && second_order && block.edge &&
-          (block.unknown[0] >= 0 || block.unknown[1] >= 0))
-        curvature[b] =
-            edge_curvature(x[block.vertices[0]], x[block.vertices[1]], residuals[b],
-                           block.unknown[1] >= 0 ? jacobian + 3 : jacobian, block.unknown[1] >= 0);
-    }
-  });
+  for_block_shares(threads,
+                   [&](int begin, int end) { evaluate_range(x, with_jacobians, begin, end); });
   return std::all_of(evaluated.begin(), evaluated.end(), [](char ok) { return ok != 0; });
+}
+
+void ShellLinearization::Impl::evaluate_range(const std::vector<Vec3>& x, bool with_jacobians,
+                                              int begin, int end) {
+  double* jacobian_slots[4];
+  const double* parameters[4];
+  for (int b = begin; b < end; ++b) {
+    const LocalBlock& block = local[b];
+    double* jacobian = &jacobians[12 * b];
+    for (int s = 0; s < block.size; ++s) {
+      parameters[s] = x[block.vertices[s]].data();
+      jacobian_slots[s] = block.unknown[s] >= 0 ? jacobian + 3 * s : nullptr;
+    }
+    evaluated[b] =
+        block.cost->Evaluate(parameters, &residuals[b], with_jacobians ? jacobian_slots : nullptr);
+    if (with_jacobians && second_order && block.edge &&
+        (block.unknown[0] >= 0 || block.unknown[1] >= 0))
+      curvature[b] =
+          edge_curvature(x[block.vertices[0]], x[block.vertices[1]], residuals[b],
+                         block.unknown[1] >= 0 ? jacobian + 3 : jacobian, block.unknown[1] >= 0);
+  }
 }
 
 double ShellLinearization::Impl::sum_local_energy() const {
@@ -548,45 +577,52 @@ void ShellLinearization::assemble(double* hessian) const { impl_->assemble_hessi
 
 // Two passes, like the gradient: each block's J_b p (and a stretched edge's
 // second-order part) first, then each column gathers its blocks'
-// contributions in block order. One thread: the product is bound by memory,
-// and a second thread made it slower (0.26 ms instead of 0.16 ms on the
-// 2.5k-vertex sphere, 0.9 ms either way on the camel).
+// contributions in block order. Both passes on the threads from
+// kThreadedProductBlocks blocks on, the first with for_block_shares. Two
+// threads against one, ms a product: camel (58,608 blocks) 0.80-0.91
+// against 0.98-1.01, 10k tube 0.46-0.58 against 0.77, armadillo (156,000)
+// 2.1-2.6 against 3.6; but the 2.5k-vertex sphere (15,360) 0.24-0.25
+// against 0.16, where starting the threads costs more than they save.
 void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out) {
+  constexpr size_t kThreadedProductBlocks = 40000;
   Impl& m = *impl_;
+  const int threads = m.local.size() >= kThreadedProductBlocks ? m.threads : 1;
   out.resize(unknowns());
   const bool terms = m.second_order;
-  for (int b = 0; b < static_cast<int>(m.local.size()); ++b) {
-    const std::array<int, 4>& columns = m.block_columns[b];
-    const double* jacobian = &m.jacobians[12 * b];
-    double* product = &m.block_products[4 * b];
-    double s = 0;
-    for (int slot = 0; slot < 4; ++slot) {
-      const int u = columns[slot];
-      if (u < 0) continue;
-      const double* ps = p.data() + 3 * u;
-      const double* j = jacobian + 3 * slot;
-      s += j[0] * ps[0] + j[1] * ps[1] + j[2] * ps[2];
+  m.for_block_shares(threads, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      const std::array<int, 4>& columns = m.block_columns[b];
+      const double* jacobian = &m.jacobians[12 * b];
+      double* product = &m.block_products[4 * b];
+      double s = 0;
+      for (int slot = 0; slot < 4; ++slot) {
+        const int u = columns[slot];
+        if (u < 0) continue;
+        const double* ps = p.data() + 3 * u;
+        const double* j = jacobian + 3 * slot;
+        s += j[0] * ps[0] + j[1] * ps[1] + j[2] * ps[2];
+      }
+      product[0] = s;
+      if (b >= m.edge_blocks) continue;
+      const double k = terms ? m.curvature[b] : 0.0;
+      if (k == 0) {
+        product[1] = product[2] = product[3] = 0;
+        continue;
+      }
+      // k P (p_j - p_i), P = I - n n^T; a fixed vertex does not move.
+      double across[3] = {0, 0, 0};
+      for (int slot = 0; slot < 2; ++slot) {
+        const int u = columns[slot];
+        if (u < 0) continue;
+        for (int d = 0; d < 3; ++d) across[d] += (slot == 1 ? 1.0 : -1.0) * p[3 * u + d];
+      }
+      const double* n = columns[1] >= 0 ? jacobian + 3 : jacobian;
+      const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+      const double along = (n[0] * across[0] + n[1] * across[1] + n[2] * across[2]) / nn;
+      for (int d = 0; d < 3; ++d) product[1 + d] = k * (across[d] - along * n[d]);
     }
-    product[0] = s;
-    if (b >= m.edge_blocks) continue;
-    const double k = terms ? m.curvature[b] : 0.0;
-    if (k == 0) {
-      product[1] = product[2] = product[3] = 0;
-      continue;
-    }
-    // k P (p_j - p_i), P = I - n n^T; a fixed vertex does not move.
-    double across[3] = {0, 0, 0};
-    for (int slot = 0; slot < 2; ++slot) {
-      const int u = columns[slot];
-      if (u < 0) continue;
-      for (int d = 0; d < 3; ++d) across[d] += (slot == 1 ? 1.0 : -1.0) * p[3 * u + d];
-    }
-    const double* n = columns[1] >= 0 ? jacobian + 3 : jacobian;
-    const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
-    const double along = (n[0] * across[0] + n[1] * across[1] + n[2] * across[2]) / nn;
-    for (int d = 0; d < 3; ++d) product[1 + d] = k * (across[d] - along * n[d]);
-  }
-  m.gather_columns(1, {out.data()},
+  });
+  m.gather_columns(threads, {out.data()},
                    [&](const Contribution& contribution, const double* j, double* sum) {
                      const double* product = &m.block_products[4 * contribution.block];
                      for (int d = 0; d < 3; ++d) sum[d] += product[0] * j[d];

@@ -6,6 +6,7 @@
 // diagonal taken without assembling it against the assembled matrix.
 
 #include "linearization.h"
+#include "shell.h"
 #include "test_meshes.h"
 
 #include <gtest/gtest.h>
@@ -208,6 +209,51 @@ TEST(Linearization, ProductsAndDiagonalWithoutAssemblyMatchTheAssembledMatrix) {
   linearization.linearize(x, gradient, volume_rows);
   linearization.assemble(without.data());
   EXPECT_NE(without, values);
+}
+
+// Evaluation and products split the edges and the wedges among the threads
+// (each thread a share of both): with one, two or three threads the energy,
+// the gradient and a product with J^T J must be the same bits, and the
+// energy the model's own sum. The box has enough blocks for three threads
+// and for the threaded product (ShellLinearization::multiply).
+TEST(Linearization, EvaluationAndProductsOnSeveralThreadsGiveTheSameBitsAsOne) {
+  const TriangleMesh box = grid_box(34);
+  TriangleMesh pulled = box;
+  for (Vec3& p : pulled.positions) p = Vec3(1.2 * p.x(), p.y() + 0.3 * p.x() * p.z(), 0.8 * p.z());
+  const ShellModel model(box, {&pulled}, Stiffness{});
+  ASSERT_GE(model.topology().edges.size() + model.topology().wedges.size(), 40000u);
+  std::vector<bool> fixed(box.vertex_count(), false);
+  fixed[0] = true;
+  std::vector<Vec3> x = box.positions;
+  for (size_t v = 0; v < x.size(); ++v)
+    x[v] += 0.002 * Vec3(std::sin(1.0 + v), std::cos(2.0 * v), std::sin(0.5 * v));
+  const ShellQuantities targets = model.targets({0.5});
+  const double expected = shell_energy(model, targets, x).total();
+  double one_energy = 0;
+  Eigen::VectorXd one_gradient, one_product;
+  for (const int threads : {1, 2, 3}) {
+    ShellLinearization linearization(model, fixed, threads);
+    linearization.set_targets(targets);
+    linearization.set_second_order(true);  // the product's edge terms too
+    Eigen::VectorXd gradient, product;
+    Eigen::MatrixXd volume_rows;
+    const double energy = linearization.linearize(x, gradient, volume_rows);
+    EXPECT_NEAR(energy, expected, 1e-12 * expected) << threads;
+    EXPECT_EQ(linearization.energy(x), energy) << threads;
+    Eigen::VectorXd p(linearization.unknowns());
+    for (int i = 0; i < p.size(); ++i) p[i] = std::cos(0.3 + 1.7 * i);
+    linearization.multiply(p, product);
+    if (threads == 1) {
+      one_energy = energy;
+      one_gradient = gradient;
+      one_product = product;
+      continue;
+    }
+    EXPECT_EQ(energy, one_energy) << threads;
+    ASSERT_EQ(gradient.size(), one_gradient.size());
+    EXPECT_TRUE(gradient == one_gradient) << threads;
+    EXPECT_TRUE(product == one_product) << threads;
+  }
 }
 
 }  // namespace
