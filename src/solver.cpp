@@ -72,6 +72,11 @@ struct FrameSolver::Impl {
   //! solution of the damped normal equations for `rhs`: one solve with the
   //! factor for both (its triangular solves are bound by reading it).
   Eigen::VectorXd prepare_preconditioner(const Eigen::VectorXd& rhs);
+  //! Makes the preconditioner for the new factor with its rounded copy
+  //! (precondition(r, true)); the step is then solved by conjugate gradients.
+  void prepare_rounded_preconditioner();
+  //! Woodbury's terms for the volume rows U, given Z = F^-1 U.
+  void set_volume_rows(const Eigen::MatrixXd& solved_rows);
   //! y := y - Z (I + U^T Z)^-1 U^T y, Woodbury's correction for the volume
   //! rows, y being F^-1 of some right-hand side.
   void add_volume_rows(Eigen::VectorXd& y) const;
@@ -107,15 +112,24 @@ struct FrameSolver::Impl {
   //! enough to precondition the current one.
   bool factor_valid = false;
   //! The conjugate gradients precondition with the factor rounded to single
-  //! precision (SparseCholesky::solve_rounded) until they fail once in a
-  //! solve, and with the exact factor for the rest of it. Rounding loses
-  //! nearly singular normal equations: on the squashed 2.5k-vertex sphere,
-  //! where it buckles, a factor's rounded solve was off the exact one by a
-  //! median 2.2 % (up to 2.6e4 times), against at most 1.1e-5 on the twisted
-  //! camel and 1e-6 on the 10k bent tube. There the failure is what tells;
-  //! elsewhere a failure means a stale factor, and the step refactors either
-  //! way. Retrying with the exact factor instead succeeded in 43 of the test
-  //! suite's 226 failures, mostly after 8 to 12 iterations: not worth it.
+  //! precision (SparseCholesky::solve_rounded), and solve the first step
+  //! after a factorization too, until the rounded factor fails on the
+  //! matrix it was made from; the exact factor then solves that step and
+  //! serves for the rest of the solve. Rounding loses nearly singular normal
+  //! equations: on the squashed 2.5k-vertex sphere, where it buckles, a
+  //! factor's rounded solve was off the exact one by a median 2.2 % (up to
+  //! 2.6e4 times), against at most 1.1e-5 on the twisted camel and 1e-6 on
+  //! the 10k bent tube. A failure with an older factor means a stale factor
+  //! (the step refactors) more often than rounding: when it was taken for
+  //! rounding, the camel's first frame, whose first step lowers its energy
+  //! from 0.88 to 0.014, did the rest of its solve (33 solves) with exact
+  //! solves of 10.4 ms instead of rounded ones of 3.0. Retrying a failure
+  //! with the exact factor instead of refactoring succeeded in 43 of the
+  //! test suite's 226 failures, mostly after 8 to 12 iterations: not worth
+  //! it. With the fresh factor, the first step took one iteration, and two
+  //! in 2 of the camel's 25 factorizations, in bench_scale's 24-frame runs
+  //! (the sphere's 148 included), where the exact solve for the step and
+  //! the volume rows took 15.3 ms on the camel.
   bool rounded_preconditioner = true;
   int last_cg_iterations = 0;                //!< of the previous step, to decide refactoring
   Eigen::MatrixXd preconditioner_rows;       //!< U when the factor was made
@@ -182,13 +196,27 @@ Eigen::VectorXd FrameSolver::Impl::prepare_preconditioner(const Eigen::VectorXd&
   Eigen::MatrixXd columns(unknowns, k + 1);
   columns << volume_rows, rhs;
   const Eigen::MatrixXd solved = cholesky->solve(columns);
-  preconditioner_rows = volume_rows;
-  factor_solved_rows = solved.leftCols(k);
-  capacitance.compute(Eigen::MatrixXd::Identity(k, k) +
-                      volume_rows.transpose() * factor_solved_rows);
+  set_volume_rows(solved.leftCols(k));
   Eigen::VectorXd y = solved.col(k);
   add_volume_rows(y);
   return y;
+}
+
+void FrameSolver::Impl::prepare_rounded_preconditioner() {
+  const Eigen::Index k = volume_rows.cols();
+  if (k == 0) return;
+  Eigen::MatrixXd solved(unknowns, k);
+  for (Eigen::Index c = 0; c < k; ++c)
+    solved.col(c) = cholesky->solve_rounded(volume_rows.col(c), threads);
+  set_volume_rows(solved);
+}
+
+void FrameSolver::Impl::set_volume_rows(const Eigen::MatrixXd& solved_rows) {
+  const Eigen::Index k = volume_rows.cols();
+  preconditioner_rows = volume_rows;
+  factor_solved_rows = solved_rows;
+  capacitance.compute(Eigen::MatrixXd::Identity(k, k) +
+                      volume_rows.transpose() * factor_solved_rows);
 }
 
 void FrameSolver::Impl::add_volume_rows(Eigen::VectorXd& y) const {
@@ -243,6 +271,8 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   const double limit = relative_residual * b.norm();
   step = Eigen::VectorXd::Zero(unknowns);
   r = b;
+  iterations = 0;
+  if (!(r.norm() > limit)) return true;  // a zero gradient: the zero step is exact
   Eigen::VectorXd z = precondition(r, rounded_preconditioner), p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
@@ -401,7 +431,6 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       ScopedTimer timer(result.solve_seconds);
       solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
       result.preconditioned_iterations += last_cg_iterations;
-      if (!solved) rounded_preconditioner = false;  // for the rest of this solve
     }
     if (!solved) {
       if (unknowns > 0) ++result.factorizations;
@@ -409,6 +438,18 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         damping = std::max(10 * damping, 1e-12);
         continue;
       }
+      ScopedTimer timer(result.solve_seconds);
+      last_cg_iterations = 0;
+      if (rounded_preconditioner && alpha == nullptr && unknowns > 0) {
+        prepare_rounded_preconditioner();
+        solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
+        result.preconditioned_iterations += last_cg_iterations;
+        // Failing on the matrix it was made from, the rounded factor is
+        // what failed: the exact one takes over for the rest of this solve.
+        if (!solved) rounded_preconditioner = false;
+      }
+    }
+    if (!solved) {
       ScopedTimer timer(result.solve_seconds);
       last_cg_iterations = 0;
       exact = true;
