@@ -120,7 +120,9 @@ bool SparseCholesky::factorize() {
 // factorization, two on the closed meshes): camel 10.5 and 15.3 against 9.7
 // and 14.7, armadillo 28.8 and 40.4 against 25.6 and 39.1, the (open) 10k
 // tube 12.9 and 21.8 against 14.8 and 22.8. The factor in double precision
-// is read from memory, whose bandwidth bounds both.
+// is read from memory, whose bandwidth bounds both. Since session 12 the
+// solver's steps take it only where the rounded copy fails on its own
+// matrix, and with the example weights (FrameSolver).
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
   cholmod_common& c = cholmod_->common;
   cholmod_dense* b = cholmod_allocate_dense(size_, rhs.cols(), size_, CHOLMOD_REAL, &c);
