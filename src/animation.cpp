@@ -1,5 +1,6 @@
 #include "animation.h"
 
+#include "arap_interpolation.h"
 #include "errors.h"
 #include "rigid.h"
 
@@ -254,6 +255,27 @@ class Stepper {
           chosen = {points, through_end};
         }
       }
+    // The first frame has no motion to extrapolate: the as-rigid-as-possible
+    // blend of the keyframes is a candidate too. Measured with bench_scale,
+    // 24 frames: the twisted camel's first frame starts at an energy of
+    // 0.088 instead of 0.877 (the better of the source and the linear
+    // blend), and the first frames of the tubes, the finger, the elephant
+    // and the armadillo take one factorization instead of two, so every
+    // frame of theirs takes one.
+    if (history_.size() == 1) {
+      if (!arap_) arap_ = std::make_unique<ArapInterpolation>(source_, target_, fixed_);
+      std::vector<Vec3> x = extrapolated(t, 1, true);
+      if (arap_->interpolate(t, x)) {
+        const double energy = solver_.energy(targets, x);
+        if (energy < lowest || (std::isfinite(energy) && !std::isfinite(lowest))) {
+          lowest = energy;
+          best = std::move(x);
+          chosen = {1, true};
+        }
+      }
+    } else {
+      arap_.reset();  // its factor is not needed after the first frame
+    }
     chosen_ = chosen;
     chosen_history_ = history_.size();
     return best;
@@ -312,6 +334,7 @@ class Stepper {
   double length_scale_;
   FrameSolver solver_;
   std::unique_ptr<FrameSolver> damped_solver_;  //!< for restarts, made on first use
+  std::unique_ptr<ArapInterpolation> arap_;     //!< for the first frame's guess, made then
   std::vector<State> history_;                  //!< the last kHistory solved states, oldest first
   //! A first guess: the polynomial through `points` states, and through the
   //! end keyframe too if `through_end` (extrapolated()).

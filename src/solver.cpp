@@ -502,7 +502,35 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       result.reason = "step below tolerance";
       break;
     }
-    const double gain = actual / predicted;
+    double gain = actual / predicted;
+    // A rejected step, once the second-order terms are on, is shortened to
+    // the minimum of the parabola through the energy at both ends and its
+    // slope at the start (a tenth to a half of the step) and taken if that
+    // lowers the energy. LM's damping, relative to J^T J's diagonal, starts
+    // at 1e-8: it shortens a step only once grown a millionfold, and it
+    // stays high for several steps after. Measured on the twisted camel's
+    // first frame from the as-rigid-as-possible start (animation.cpp): its
+    // fourth step rose and the damping took 7 rejected steps to reach 1e-3
+    // (26 iterations, 8 factorizations); shortened, 10 and 2.
+    const double gs = -step.dot(gradient);  // the energy's slope along the step, negated
+    if (!(std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) && alpha == nullptr &&
+        linearization.second_order() && gs > 0) {
+      double a = 0.25;
+      if (std::isfinite(trial_energy)) {
+        const double c = 2 * (trial_energy - energy + gs);
+        if (c > 0) a = std::clamp(gs / c, 0.1, 0.5);
+      }
+      combine(positions, step, a, 0, subspace);
+      const double shorter_energy = timed_evaluate(subspace, false);
+      if (shorter_energy < energy) {
+        const double curvature = 2 * (gs - predicted);  // s.(J^T J)s, from the predicted decrease
+        predicted = a * gs - 0.5 * a * a * curvature;
+        step *= a;
+        trial.swap(subspace);
+        trial_energy = shorter_energy;
+        gain = (energy - trial_energy) / predicted;
+      }
+    }
     if (std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) {
       // A gain far from 1 means the energy curves otherwise along the step
       // than J^T J says: large residuals whose second derivatives
