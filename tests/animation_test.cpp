@@ -154,12 +154,11 @@ TEST(Animation, WithoutPinsFramesFollowTheRigidInterpolation) {
 namespace shellmorph {
 namespace {
 
-TEST(Animation, LargeStepsAreSolvedInSubsteps) {
-  // Straight to 90 degrees of a 180-degree bend in one frame: too far for one
-  // solve of 15 iterations, without continuations, from the straight tube
-  // (it takes about 24), fine in halves. Without extrapolation, so that the
-  // first frame starts from the straight tube, not from the keyframes'
-  // as-rigid-as-possible blend (next test).
+//! Straight to 90 degrees of the tube sample's 180-degree bend in one frame,
+//! with at most 15 iterations a solve and no continuations: expects the
+//! frame converged, near the sample bent by 90 degrees, and returns its
+//! solves (more than one: it was solved in substeps).
+int bend_90_degrees_in_one_frame(bool extrapolate) {
   const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
   const MeshFile bent = load_keyframe(kSamples + "/tube_bent180.obj", &straight);
   const MeshFile exact = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
@@ -168,32 +167,31 @@ TEST(Animation, LargeStepsAreSolvedInSubsteps) {
   options.frames = 3;
   options.solver.max_iterations = 15;
   options.continuations = 0;
-  options.extrapolate = false;
+  options.extrapolate = extrapolate;
   const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
-  ASSERT_EQ(result.reports.size(), 1u);
-  EXPECT_GT(result.reports[0].solves, 1);
+  if (result.reports.size() != 1u) {
+    ADD_FAILURE() << result.reports.size() << " frames solved instead of 1";
+    return 0;
+  }
   EXPECT_TRUE(result.reports[0].solve.converged);
   EXPECT_LT(rms_distance(result.frames[1], exact.mesh.positions) / kTubeLength, 0.01);
+  return result.reports[0].solves;
+}
+
+TEST(Animation, LargeStepsAreSolvedInSubsteps) {
+  // Too far for one solve from the straight tube (it takes about 24
+  // iterations), fine in halves. Without extrapolation, so that the first
+  // frame starts from the straight tube, not from the keyframes'
+  // as-rigid-as-possible blend (next test).
+  EXPECT_GT(bend_90_degrees_in_one_frame(false), 1);
 }
 
 TEST(Animation, FirstFrameStartsFromTheAsRigidAsPossibleBlend) {
-  // The same 90 degrees in one frame, with extrapolation: the first frame
-  // starts from the keyframes' as-rigid-as-possible blend, which bends the
-  // tube (the straight tube and the linear blend of the keyframes, its only
-  // other candidates, need substeps), and one solve of 15 iterations does.
-  const MeshFile straight = load_keyframe(kSamples + "/tube.obj");
-  const MeshFile bent = load_keyframe(kSamples + "/tube_bent180.obj", &straight);
-  const MeshFile exact = load_keyframe(kSamples + "/tube_bent90.obj", &straight);
-  const std::vector<int> pins = load_pins({kSamples + "/tube_pins.txt"}, straight);
-  InterpolationOptions options;
-  options.frames = 3;
-  options.solver.max_iterations = 15;
-  options.continuations = 0;
-  const Interpolation result = interpolate(straight.mesh, bent.mesh, pins, options);
-  ASSERT_EQ(result.reports.size(), 1u);
-  EXPECT_EQ(result.reports[0].solves, 1);
-  EXPECT_TRUE(result.reports[0].solve.converged);
-  EXPECT_LT(rms_distance(result.frames[1], exact.mesh.positions) / kTubeLength, 0.01);
+  // With extrapolation the first frame may start from the keyframes'
+  // as-rigid-as-possible blend, which bends the tube (its other candidates,
+  // the straight tube and the linear blend of the keyframes, need
+  // substeps), and one solve of 15 iterations does.
+  EXPECT_EQ(bend_90_degrees_in_one_frame(true), 1);
 }
 
 }  // namespace
