@@ -25,10 +25,10 @@ Eigen::Matrix3d triangle_frame(const TriangleMesh& mesh, const Triangle& t) {
 
 ArapInterpolation::ArapInterpolation(const TriangleMesh& source, const TriangleMesh& target,
                                      const std::vector<bool>& fixed)
-    : source_(source), fixed_(fixed), unknown_(source.positions.size(), -1) {
+    : source_(source), unknown_(source.positions.size(), -1) {
   int unknowns = 0;
-  for (size_t v = 0; v < fixed_.size(); ++v)
-    if (!fixed_[v]) unknown_[v] = unknowns++;
+  for (size_t v = 0; v < unknown_.size(); ++v)
+    if (!fixed.at(v)) unknown_[v] = unknowns++;
   maps_.reserve(source.triangles.size());
   for (const Triangle& t : source.triangles) {
     // The map takes the source triangle's edges and normal to the target's.

@@ -39,7 +39,6 @@ class ArapInterpolation {
   };
 
   const TriangleMesh& source_;
-  std::vector<bool> fixed_;
   std::vector<int> unknown_;  //!< vertex -> row of the system, -1 when fixed
   std::vector<TriangleMap> maps_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> factor_;

@@ -448,19 +448,18 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         // what failed: the exact one takes over for the rest of this solve.
         if (!solved) rounded_preconditioner = false;
       }
-    }
-    if (!solved) {
-      ScopedTimer timer(result.solve_seconds);
-      last_cg_iterations = 0;
-      exact = true;
-      // Exact: the factor is current.
-      const Eigen::VectorXd solved_gradient =
-          unknowns > 0 ? prepare_preconditioner(-gradient) : Eigen::VectorXd();
-      if (alpha == nullptr) {
-        step = solved_gradient;
-      } else if (!weight_step(damping, -solved_gradient, step, alpha_step)) {
-        damping = std::max(10 * damping, 1e-12);
-        continue;
+      if (!solved) {
+        last_cg_iterations = 0;
+        exact = true;
+        // Exact: the factor is current.
+        const Eigen::VectorXd solved_gradient =
+            unknowns > 0 ? prepare_preconditioner(-gradient) : Eigen::VectorXd();
+        if (alpha == nullptr) {
+          step = solved_gradient;
+        } else if (!weight_step(damping, -solved_gradient, step, alpha_step)) {
+          damping = std::max(10 * damping, 1e-12);
+          continue;
+        }
       }
     }
     double longest_move = 0;
@@ -512,23 +511,25 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     // first frame from the as-rigid-as-possible start (animation.cpp): its
     // fourth step rose and the damping took 7 rejected steps to reach 1e-3
     // (26 iterations, 8 factorizations); shortened, 10 and 2.
-    const double gs = -step.dot(gradient);  // the energy's slope along the step, negated
     if (!(std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) && alpha == nullptr &&
-        linearization.second_order() && gs > 0) {
+        linearization.second_order()) {
+      const double gs = -step.dot(gradient);  // the energy's slope along the step, negated
       double a = 0.25;
       if (std::isfinite(trial_energy)) {
         const double c = 2 * (trial_energy - energy + gs);
         if (c > 0) a = std::clamp(gs / c, 0.1, 0.5);
       }
-      combine(positions, step, a, 0, subspace);
-      const double shorter_energy = timed_evaluate(subspace, false);
-      if (shorter_energy < energy) {
-        const double curvature = 2 * (gs - predicted);  // s.(J^T J)s, from the predicted decrease
-        predicted = a * gs - 0.5 * a * a * curvature;
-        step *= a;
-        trial.swap(subspace);
-        trial_energy = shorter_energy;
-        gain = (energy - trial_energy) / predicted;
+      if (gs > 0) {
+        combine(positions, step, a, 0, subspace);
+        const double shorter_energy = timed_evaluate(subspace, false);
+        if (shorter_energy < energy) {
+          const double curvature = 2 * (gs - predicted);  // s.(J^T J)s, from the predicted decrease
+          predicted = a * gs - 0.5 * a * a * curvature;
+          step *= a;
+          trial.swap(subspace);
+          trial_energy = shorter_energy;
+          gain = (energy - trial_energy) / predicted;
+        }
       }
     }
     if (std::isfinite(trial_energy) && predicted > 0 && gain > 1e-3) {
