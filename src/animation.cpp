@@ -167,6 +167,7 @@ class Stepper {
     if (!damped_solver_) {
       SolverOptions damped = options_.solver;
       damped.initial_damping = std::max(damped.initial_damping, kRestartDamping);
+      damped.carry_damping = false;  // every restart starts that heavily damped
       damped.max_iterations =
           std::max(kRestartIterationFactor * damped.max_iterations, kRestartIterations);
       damped_solver_ =

@@ -62,6 +62,20 @@ constexpr int kMaxStepDoublings = 6;
 //! from J^T J's. Below it, the extra energy evaluation rarely pays.
 constexpr double kSubspaceGain = 0.1;
 
+//! The least a later solve starts with, relative to initial_damping
+//! (SolverOptions::carry_damping). Damping of 1e-8 of J^T J's diagonal is as
+//! large as the curvature of a shell's softest modes, bending with little
+//! stretch, so it held back the steps that converge them; it falls only by a
+//! third each accepted step. Measured with bench_scale, 24 frames: the
+//! twisted camel takes 3.86 iterations a frame instead of 5.00 and 1.91
+//! factorizations' time instead of 2.47 (20 to 28 frames: 1.86 to 2.11
+//! against 2.22 to 2.47), the armadillo 2.36 instead of 2.45; the other rows
+//! the same. Each solve starting at 1e-12 instead did as well on the camel
+//! but took 152 instead of 47 iterations a frame on the squashed 2.5k sphere,
+//! whose buckling steps need the damping its rejected steps have built up:
+//! carried, 41.
+constexpr double kLowestCarriedDamping = 1e-4;
+
 }  // namespace
 
 struct FrameSolver::Impl {
@@ -145,6 +159,8 @@ struct FrameSolver::Impl {
   bool secant_valid = false;
   //! The last accepted step's gain was off 1 by more than kSubspaceGain.
   bool model_was_off = false;
+  //! The damping the last solve ended with (0 before the first).
+  double carried_damping = 0;
   //! positions + a step + b last_move, for the unknowns (last_move unused
   //! when b is 0).
   void combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step, double a, double b,
@@ -409,6 +425,9 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   std::vector<Vec3> trial = positions, subspace = positions;
   secant_valid = model_was_off = false;
   double damping = options.initial_damping;
+  if (options.carry_damping && carried_damping > 0)
+    damping = std::clamp(carried_damping, kLowestCarriedDamping * options.initial_damping,
+                         options.initial_damping);
   double damping_growth = 2;
   const double step_limit = options.step_tolerance * length_scale;
   std::vector<double> trial_alpha = alpha ? *alpha : std::vector<double>();
@@ -647,6 +666,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   if (!result.converged && result.reason.empty())
     result.reason = "iteration limit (" + std::to_string(options.max_iterations) + ") reached";
   result.final_energy = energy;
+  result.final_damping = carried_damping = damping;
   return result;
 }
 
@@ -660,6 +680,7 @@ void add_solve(FrameResult& total, const FrameResult& r, bool first) {
   total.preconditioned_iterations += r.preconditioned_iterations;
   total.subspace_steps += r.subspace_steps;
   total.final_energy = r.final_energy;
+  total.final_damping = r.final_damping;
   total.converged = r.converged;
   total.reason = r.reason;
 }

@@ -44,9 +44,14 @@ struct SolverOptions {
   //! and the last move, built from the measured curvatures (solver.cpp).
   //! Off only to measure what it gains.
   bool subspace = true;
-  //! Levenberg-Marquardt damping at the start of each frame, relative to the
-  //! diagonal of J^T J; small, because warm starts begin close.
+  //! Levenberg-Marquardt damping at the start of a solver's first solve,
+  //! relative to the diagonal of J^T J; small, because warm starts begin
+  //! close.
   double initial_damping = 1e-8;
+  //! Later solves start from the damping the last one ended with, kept
+  //! between 1e-4 and 1 times initial_damping (solver.cpp); off, each starts
+  //! at initial_damping.
+  bool carry_damping = true;
   //! Threads evaluating residuals and Jacobians; 0 means one per hardware
   //! thread. The result is the same for every count.
   int threads = 0;
@@ -63,6 +68,9 @@ struct FrameResult {
   int subspace_steps = 0;             //!< accepted steps improved on the plane of the last move
   double initial_energy = 0;
   double final_energy = 0;
+  //! Levenberg-Marquardt damping (relative to J^T J's diagonal) at the end:
+  //! where the solver's next solve starts (SolverOptions::carry_damping).
+  double final_damping = 0;
   bool converged = false;
   std::string reason;  //!< why the iteration stopped, for reports
 };

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -233,6 +234,39 @@ TEST(Solver, VolumeRowIsHandledExactlyOnThePulledBox) {
       EXPECT_NEAR(q.volumes[0], 1.0 + 0.5 * k / 4.0, 1e-4) << k;
     }
   }
+}
+
+TEST(Solver, LaterSolvesStartFromTheDampingTheLastEndedWith) {
+  // A solve started at its own minimum stops after one step, at the damping
+  // it started with: the damping the solver's last solve ended with, kept
+  // within 1e-4 to 1 times initial_damping, or with the carry off
+  // initial_damping itself.
+  const TubeSample tube = tube_sample();
+  const InterpolationOptions defaults;
+  const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
+  std::vector<bool> fixed(tube.straight.mesh.vertex_count(), false);
+  for (int p : tube.pins) fixed[p] = true;
+  const ShellQuantities targets = model.targets({0.5});
+  int clamped = 0;
+  for (const double initial : {1e-8, 1e-3, 1e-1})
+    for (const bool carry : {true, false}) {
+      SolverOptions options;
+      options.initial_damping = initial;
+      options.carry_damping = carry;
+      FrameSolver solver(model, fixed, 4.0, options);
+      std::vector<Vec3> x = tube.straight.mesh.positions;
+      const FrameResult first = solver.solve(targets, x);
+      ASSERT_TRUE(first.converged) << first.reason;
+      ASSERT_GT(first.final_damping, 0);
+      const FrameResult again = solver.solve(targets, x);
+      EXPECT_EQ(again.iterations, 1) << again.reason;
+      const double expected =
+          carry ? std::clamp(first.final_damping, 1e-4 * initial, initial) : initial;
+      EXPECT_EQ(again.final_damping, expected)
+          << "initial " << initial << ", first solve ended at " << first.final_damping;
+      if (carry && expected != first.final_damping) ++clamped;
+    }
+  EXPECT_GT(clamped, 0);  // the bounds were met
 }
 
 TEST(Solver, RejectsInvalidOptions) {
