@@ -33,9 +33,11 @@ bool EdgeLengthCost::Evaluate(double const* const* x, double* residual, double**
 bool DihedralAngleCost::Evaluate(double const* const* x, double* residual,
                                  double** jacobians) const {
   const Vec3 xi = point(x[0]), xj = point(x[1]), xk = point(x[2]), xl = point(x[3]);
-  residual[0] = weight_ * wrap_angle(dihedral_angle(xi, xj, xk, xl) - *target_);
-  if (jacobians != nullptr) {
-    const WedgeGradient g = dihedral_gradient(xi, xj, xk, xl);
+  if (jacobians == nullptr) {
+    residual[0] = weight_ * wrap_angle(dihedral_angle(xi, xj, xk, xl) - *target_);
+  } else {
+    WedgeGradient g;
+    residual[0] = weight_ * wrap_angle(dihedral_angle_and_gradient(xi, xj, xk, xl, g) - *target_);
     store(g.i, weight_, jacobians[0]);
     store(g.j, weight_, jacobians[1]);
     store(g.k, weight_, jacobians[2]);

@@ -39,20 +39,22 @@ struct WedgeGradient {
   Vec3 i, j, k, l;
 };
 
-inline WedgeGradient dihedral_gradient(const Vec3& xi, const Vec3& xj, const Vec3& xk,
-                                       const Vec3& xl) {
+//! dihedral_angle, and its gradient into `g`: one pass for both, sharing the
+//! edge, its length and the normals (the same values as the angle alone).
+inline double dihedral_angle_and_gradient(const Vec3& xi, const Vec3& xj, const Vec3& xk,
+                                          const Vec3& xl, WedgeGradient& g) {
   const Vec3 e = xj - xi;
   const double len = e.norm();
   const Vec3 n1 = e.cross(xk - xi);
   const Vec3 n2 = (xl - xi).cross(e);
+  const double angle = std::atan2(n1.cross(n2).dot(e) / len, n1.dot(n2));
   const Vec3 u1 = n1 / n1.squaredNorm();
   const Vec3 u2 = n2 / n2.squaredNorm();
-  WedgeGradient g;
   g.k = -len * u1;
   g.l = -len * u2;
   g.i = -((xk - xj).dot(e) / len) * u1 - ((xl - xj).dot(e) / len) * u2;
   g.j = ((xk - xi).dot(e) / len) * u1 + ((xl - xi).dot(e) / len) * u2;
-  return g;
+  return angle;
 }
 
 //! Signed volume of the tetrahedron (origin, a, b, c); summed over the

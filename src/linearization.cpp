@@ -15,23 +15,14 @@ namespace {
 
 const double kInfinity = std::numeric_limits<double>::infinity();
 
-//! One pair of a block's vertices whose 3x3 block of J^T J it touches;
-//! `row` is the slot with the lower unknown number.
-struct SlotPair {
-  int row, col;
-  int rank;  //!< position of the row block within the column block
-};
-
 //! An edge or wedge block with its place in the sparsity pattern.
 struct LocalBlock {
   std::unique_ptr<ceres::CostFunction> cost;
   int size = 0;                   //!< vertices: 2 (edge) or 4 (wedge)
   std::array<int, 4> vertices{};  //!< mesh vertex numbers
   std::array<int, 4> unknown{};   //!< block column of each vertex, -1 when fixed
-  std::array<SlotPair, 10> pairs{};
-  int pair_count = 0;
-  bool edge = false;  //!< an edge-length block (vertices i, j)
-  int element = 0;    //!< its edge's or wedge's number in the model's topology
+  bool edge = false;              //!< an edge-length block (vertices i, j)
+  int element = 0;                //!< its edge's or wedge's number in the model's topology
 };
 
 //! A volume block: touches every vertex of its component.
@@ -41,10 +32,23 @@ struct VolumeBlock {
   std::vector<double> jacobian;  //!< 3 per vertex
 };
 
-//! What one block adds somewhere: its number and which pair or slot.
+//! What one block adds somewhere: its number and which slot.
 struct Contribution {
   int block;
   int part;
+};
+
+//! The 3x3 block of J^T J that one pair of a block's free vertices adds, in
+//! the column of the slot `col`, whose unknown number is the larger; packed
+//! (12 bytes), so that assembling reads these in order and the Jacobians
+//! but not the blocks. Measured on the camel of bench/scale.sh: 1.3 ms on
+//! two threads instead of 3.9 when each term was a block number and a pair
+//! looked up in the block.
+struct HessianTerm {
+  int block;
+  int rank3;               //!< 3 x the row block's position among the column's row blocks
+  unsigned char row, col;  //!< the two slots
+  bool edge;               //!< an edge block, which may add a second-order term
 };
 
 //! Contributions grouped by destination, each group in block order.
@@ -240,7 +244,10 @@ struct ShellLinearization::Impl {
   Eigen::MatrixXd weight_gram;
 
   std::vector<int> column_start, row_index, diagonal;
-  Gather hessian_gather;   //!< per block column: (block, pair)
+  //! Per block column b, its terms hessian_terms[hessian_start[b] ..
+  //! hessian_start[b + 1]), in block order.
+  std::vector<int> hessian_start;
+  std::vector<HessianTerm> hessian_terms;
   Gather gradient_gather;  //!< per block column: (block, slot)
 };
 
@@ -372,19 +379,30 @@ void ShellLinearization::Impl::build_pattern() {
   }
   column_start[unknowns] = static_cast<int>(row_index.size());
 
-  for (LocalBlock& block : local) {
-    block.pair_count = 0;
-    for (int p = 0; p < block.size; ++p) {
-      for (int q = 0; q < block.size; ++q) {
-        const int a = block.unknown[p], b = block.unknown[q];
-        if (a < 0 || b < 0 || a > b || (a == b && p > q)) continue;
-        const auto& rows = rows_of[b];
-        const int rank =
-            static_cast<int>(std::lower_bound(rows.begin(), rows.end(), a) - rows.begin());
-        block.pairs[block.pair_count++] = {p, q, rank};
-      }
+  // Each block's pairs (row slot p, column slot q) with unknowns a <= b, by
+  // column b, in block order: the sums are then taken in the same order
+  // whatever the thread count.
+  auto for_each_pair = [&](auto visit) {
+    for (size_t k = 0; k < local.size(); ++k) {
+      const LocalBlock& block = local[k];
+      for (int p = 0; p < block.size; ++p)
+        for (int q = 0; q < block.size; ++q) {
+          const int a = block.unknown[p], b = block.unknown[q];
+          if (a >= 0 && b >= 0 && (a < b || (a == b && p == q))) visit(k, p, q, a, b);
+        }
     }
-  }
+  };
+  hessian_start.assign(columns + 1, 0);
+  for_each_pair([&](size_t, int, int, int, int b) { ++hessian_start[b + 1]; });
+  for (int b = 0; b < columns; ++b) hessian_start[b + 1] += hessian_start[b];
+  hessian_terms.resize(hessian_start[columns]);
+  std::vector<int> next(hessian_start.begin(), hessian_start.end() - 1);
+  for_each_pair([&](size_t k, int p, int q, int a, int b) {
+    const auto& rows = rows_of[b];
+    const int rank = static_cast<int>(std::lower_bound(rows.begin(), rows.end(), a) - rows.begin());
+    hessian_terms[next[b]++] = {static_cast<int>(k), 3 * rank, static_cast<unsigned char>(p),
+                                static_cast<unsigned char>(q), local[k].edge};
+  });
 }
 
 // Contributions sorted by destination column, stable in block order, so that
@@ -402,9 +420,6 @@ void ShellLinearization::Impl::build_gathers() {
         gather.entries[next[column]++] = {static_cast<int>(b), part};
       });
   };
-  build(hessian_gather, [](const LocalBlock& block, auto add) {
-    for (int n = 0; n < block.pair_count; ++n) add(block.unknown[block.pairs[n].col], n);
-  });
   build(gradient_gather, [](const LocalBlock& block, auto add) {
     for (int s = 0; s < block.size; ++s)
       if (block.unknown[s] >= 0) add(block.unknown[s], s);
@@ -480,29 +495,30 @@ double ShellLinearization::Impl::add_volumes(const std::vector<Vec3>& x, Eigen::
 void ShellLinearization::Impl::assemble_hessian(double* values) const {
   parallel_for(columns, threads, [&](int begin, int end) {
     for (int b = begin; b < end; ++b) {
-      std::fill(values + column_start[3 * b], values + column_start[3 * b + 3], 0.0);
-      for (int e = hessian_gather.start[b]; e < hessian_gather.start[b + 1]; ++e) {
-        const Contribution& contribution = hessian_gather.entries[e];
-        const LocalBlock& block = local[contribution.block];
-        const SlotPair& pair = block.pairs[contribution.part];
-        const double* jacobian = &jacobians[12 * contribution.block];
-        const double* jr = jacobian + 3 * pair.row;
-        const double* jc = jacobian + 3 * pair.col;
-        const bool on_diagonal = block.unknown[pair.row] == b;
+      double* const columns_of_b[3] = {values + column_start[3 * b],
+                                       values + column_start[3 * b + 1],
+                                       values + column_start[3 * b + 2]};
+      std::fill(columns_of_b[0], values + column_start[3 * b + 3], 0.0);
+      for (int e = hessian_start[b]; e < hessian_start[b + 1]; ++e) {
+        const HessianTerm& term = hessian_terms[e];
+        const double* jacobian = &jacobians[12 * term.block];
+        const double* jr = jacobian + 3 * term.row;
+        const double* jc = jacobian + 3 * term.col;
+        const bool on_diagonal = term.row == term.col;
         for (int c = 0; c < 3; ++c) {
-          double* column = values + column_start[3 * b + c] + 3 * pair.rank;
+          double* column = columns_of_b[c] + term.rank3;
           const int last_row = on_diagonal ? c : 2;
           for (int r = 0; r <= last_row; ++r) column[r] += jr[r] * jc[c];
         }
-        const double k = second_order ? curvature[contribution.block] : 0.0;
+        const double k = second_order && term.edge ? curvature[term.block] : 0.0;
         if (k == 0) continue;
         // k (I - n n^T) on a vertex's own block, -k (I - n n^T) across the
         // edge; n is along either vertex's Jacobian row (+-w n).
-        const double sign = pair.row == pair.col ? k : -k;
-        const double* n = block.unknown[1] >= 0 ? jacobian + 3 : jacobian;
+        const double sign = on_diagonal ? k : -k;
+        const double* n = block_columns[term.block][1] >= 0 ? jacobian + 3 : jacobian;
         const double nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
         for (int c = 0; c < 3; ++c) {
-          double* column = values + column_start[3 * b + c] + 3 * pair.rank;
+          double* column = columns_of_b[c] + term.rank3;
           const int last_row = on_diagonal ? c : 2;
           for (int r = 0; r <= last_row; ++r)
             column[r] += sign * ((r == c ? 1.0 : 0.0) - n[r] * n[c] / nn);
