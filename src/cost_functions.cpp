@@ -10,43 +10,20 @@ namespace {
 
 Vec3 point(const double* p) { return Vec3(p[0], p[1], p[2]); }
 
-void store(const Vec3& g, double scale, double* jacobian) {
-  if (jacobian == nullptr) return;
-  for (int c = 0; c < 3; ++c) jacobian[c] = scale * g[c];
-}
-
 }  // namespace
 
 bool EdgeLengthCost::Evaluate(double const* const* x, double* residual, double** jacobians) const {
-  const Vec3 d = point(x[1]) - point(x[0]);
-  const double length = d.norm();
-  residual[0] = weight_ * (length - *target_);
-  if (jacobians != nullptr) {
-    if (!(length > 0)) return false;  // the gradient of |d| is undefined at 0
-    const Vec3 u = d / length;
-    store(-u, weight_, jacobians[0]);
-    store(u, weight_, jacobians[1]);
-  }
-  return std::isfinite(residual[0]);
+  return edge_length_residual(point(x[0]), point(x[1]), weight_, *target_, jacobians != nullptr,
+                              residual[0], jacobians ? jacobians[0] : nullptr,
+                              jacobians ? jacobians[1] : nullptr);
 }
 
 bool DihedralAngleCost::Evaluate(double const* const* x, double* residual,
                                  double** jacobians) const {
-  const Vec3 xi = point(x[0]), xj = point(x[1]), xk = point(x[2]), xl = point(x[3]);
-  if (jacobians == nullptr) {
-    residual[0] = weight_ * wrap_angle(dihedral_angle(xi, xj, xk, xl) - *target_);
-  } else {
-    WedgeGradient g;
-    residual[0] = weight_ * wrap_angle(dihedral_angle_and_gradient(xi, xj, xk, xl, g) - *target_);
-    store(g.i, weight_, jacobians[0]);
-    store(g.j, weight_, jacobians[1]);
-    store(g.k, weight_, jacobians[2]);
-    store(g.l, weight_, jacobians[3]);
-    for (int b = 0; b < 4; ++b)
-      if (jacobians[b] && !std::isfinite(jacobians[b][0] + jacobians[b][1] + jacobians[b][2]))
-        return false;  // a triangle of the wedge collapsed
-  }
-  return std::isfinite(residual[0]);
+  double* const none[4] = {nullptr, nullptr, nullptr, nullptr};
+  return dihedral_angle_residual(point(x[0]), point(x[1]), point(x[2]), point(x[3]), weight_,
+                                 *target_, jacobians != nullptr, residual[0],
+                                 jacobians ? jacobians : none);
 }
 
 std::vector<int> component_vertices(const std::vector<Triangle>& triangles) {

@@ -3,6 +3,7 @@
 // caller, so one set of blocks serves every frame of an animation.
 #pragma once
 
+#include "geometry.h"
 #include "mesh.h"
 #include "shell.h"
 
@@ -14,6 +15,50 @@
 #include <vector>
 
 namespace shellmorph {
+
+//! The edge and wedge residuals, shared by their cost functions below and by
+//! the solver's linearization, which evaluates them block by block from its
+//! own packed weights and targets (linearization.cpp). `jacobians`: also
+//! write each vertex's row of the Jacobian where its pointer is not null.
+//! False where the residual is not finite or the Jacobian is undefined (a
+//! zero-length edge, a collapsed triangle of a wedge).
+
+//! r = w (|x_j - x_i| - l*); rows -w u and w u, u the unit edge vector.
+inline bool edge_length_residual(const Vec3& xi, const Vec3& xj, double weight, double target,
+                                 bool jacobians, double& residual, double* ji, double* jj) {
+  const Vec3 d = xj - xi;
+  const double length = d.norm();
+  residual = weight * (length - target);
+  if (jacobians) {
+    if (!(length > 0)) return false;  // the gradient of |d| is undefined at 0
+    const Vec3 u = d / length;
+    for (int c = 0; c < 3; ++c) {
+      if (ji) ji[c] = weight * -u[c];
+      if (jj) jj[c] = weight * u[c];
+    }
+  }
+  return std::isfinite(residual);
+}
+
+//! r = w wrap(theta(x_i, x_j, x_k, x_l) - theta*); rows w dtheta/dx.
+inline bool dihedral_angle_residual(const Vec3& xi, const Vec3& xj, const Vec3& xk, const Vec3& xl,
+                                    double weight, double target, bool jacobians, double& residual,
+                                    double* const rows[4]) {
+  if (!jacobians) {
+    residual = weight * wrap_angle(dihedral_angle(xi, xj, xk, xl) - target);
+    return std::isfinite(residual);
+  }
+  WedgeGradient g;
+  residual = weight * wrap_angle(dihedral_angle_and_gradient(xi, xj, xk, xl, g) - target);
+  const Vec3* gradient[4] = {&g.i, &g.j, &g.k, &g.l};
+  for (int b = 0; b < 4; ++b) {
+    if (rows[b] == nullptr) continue;
+    for (int c = 0; c < 3; ++c) rows[b][c] = weight * (*gradient[b])[c];
+    if (!std::isfinite(rows[b][0] + rows[b][1] + rows[b][2]))
+      return false;  // a triangle of the wedge collapsed
+  }
+  return std::isfinite(residual);
+}
 
 //! r = w (|x_j - x_i| - l*). Parameters: x_i, x_j (3 each).
 class EdgeLengthCost final : public ceres::SizedCostFunction<1, 3, 3> {

@@ -15,9 +15,9 @@ namespace {
 
 const double kInfinity = std::numeric_limits<double>::infinity();
 
-//! An edge or wedge block with its place in the sparsity pattern.
+//! An edge or wedge block with its place in the sparsity pattern; its weight
+//! and target are kept apart (ShellLinearization::Impl::block_weight).
 struct LocalBlock {
-  std::unique_ptr<ceres::CostFunction> cost;
   int size = 0;                   //!< vertices: 2 (edge) or 4 (wedge)
   std::array<int, 4> vertices{};  //!< mesh vertex numbers
   std::array<int, 4> unknown{};   //!< block column of each vertex, -1 when fixed
@@ -156,6 +156,8 @@ BlockOrder order_by_column(const ShellTopology& topology, const std::vector<int>
 struct ShellLinearization::Impl {
   Impl(const ShellModel& model, const std::vector<bool>& fixed, int threads);
   void build_pattern();
+  //! block_target from `targets`.
+  void copy_targets();
   void build_gathers();
   bool evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians);
   //! Evaluates local blocks [begin, end) (evaluate_blocks' thread body).
@@ -217,6 +219,17 @@ struct ShellLinearization::Impl {
   int columns = 0;              //!< free vertices
   ShellQuantities targets;      //!< what the cost blocks read
   std::vector<LocalBlock> local;
+  //! Per local block, packed in block order for evaluate_range(): its weight
+  //! and its target, copied from `targets` by set_targets(). The residuals
+  //! are evaluated from these by the cost functions' own code
+  //! (cost_functions.h), not through each block's Ceres cost function (an
+  //! allocation of its own, reading its target from `targets` in the
+  //! topology's order): on the camel of bench/scale.sh an energy evaluation
+  //! took 1.83-1.85 instead of 2.25-2.29 ms on one thread (1.03-1.10 instead
+  //! of 1.24-1.41 on two), a linearization 3.7-3.8 instead of 4.4-4.7 (2.2-2.5
+  //! instead of 2.4-2.8); bench_scale's evaluation time a frame fell from
+  //! 0.028-0.033 to 0.024 s.
+  std::vector<double> block_weight, block_target;
   std::vector<VolumeBlock> volumes;
   std::vector<double> residuals;  //!< per local block, from the last evaluation
   std::vector<double> jacobians;  //!< 12 per local block
@@ -267,8 +280,8 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
           volumes.push_back(std::move(block));
           return;
         }
+        delete cost;  // evaluated from block_weight and block_target instead
         LocalBlock block;
-        block.cost.reset(cost);
         block.size = static_cast<int>(vertices.size());
         block.edge = kind == BlockKind::edge;
         const size_t k = local.size();  // edges first, then wedges (make_cost_blocks)
@@ -279,6 +292,12 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
       order);
   for (LocalBlock& block : local)
     for (int s = 0; s < block.size; ++s) block.unknown[s] = unknown_of[block.vertices[s]];
+  const ShellWeights& weights = model.weights();
+  block_weight.resize(local.size());
+  for (size_t b = 0; b < local.size(); ++b)
+    block_weight[b] =
+        local[b].edge ? weights.stretch[local[b].element] : weights.bend[local[b].element];
+  copy_targets();
   block_columns.assign(local.size(), {-1, -1, -1, -1});
   for (size_t b = 0; b < local.size(); ++b)
     std::copy(local[b].unknown.begin(), local[b].unknown.begin() + local[b].size,
@@ -435,16 +454,18 @@ bool ShellLinearization::Impl::evaluate_blocks(const std::vector<Vec3>& x, bool 
 void ShellLinearization::Impl::evaluate_range(const std::vector<Vec3>& x, bool with_jacobians,
                                               int begin, int end) {
   double* jacobian_slots[4];
-  const double* parameters[4];
   for (int b = begin; b < end; ++b) {
     const LocalBlock& block = local[b];
     double* jacobian = &jacobians[12 * b];
-    for (int s = 0; s < block.size; ++s) {
-      parameters[s] = x[block.vertices[s]].data();
+    for (int s = 0; s < block.size; ++s)
       jacobian_slots[s] = block.unknown[s] >= 0 ? jacobian + 3 * s : nullptr;
-    }
-    evaluated[b] =
-        block.cost->Evaluate(parameters, &residuals[b], with_jacobians ? jacobian_slots : nullptr);
+    const std::array<int, 4>& v = block.vertices;
+    evaluated[b] = block.edge ? edge_length_residual(x[v[0]], x[v[1]], block_weight[b],
+                                                     block_target[b], with_jacobians, residuals[b],
+                                                     jacobian_slots[0], jacobian_slots[1])
+                              : dihedral_angle_residual(
+                                    x[v[0]], x[v[1]], x[v[2]], x[v[3]], block_weight[b],
+                                    block_target[b], with_jacobians, residuals[b], jacobian_slots);
     if (with_jacobians && second_order && block.edge &&
         (block.unknown[0] >= 0 || block.unknown[1] >= 0))
       curvature[b] =
@@ -569,7 +590,17 @@ const std::vector<int>& ShellLinearization::diagonal() const { return impl_->dia
 void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
 bool ShellLinearization::second_order() const { return impl_->second_order; }
 
-void ShellLinearization::set_targets(const ShellQuantities& q) { copy_in_place(q, impl_->targets); }
+void ShellLinearization::Impl::copy_targets() {
+  block_target.resize(local.size());
+  for (size_t b = 0; b < local.size(); ++b)
+    block_target[b] =
+        local[b].edge ? targets.lengths[local[b].element] : targets.angles[local[b].element];
+}
+
+void ShellLinearization::set_targets(const ShellQuantities& q) {
+  copy_in_place(q, impl_->targets);
+  impl_->copy_targets();
+}
 
 double ShellLinearization::energy(const std::vector<Vec3>& x) {
   if (!impl_->evaluate_blocks(x, false)) return kInfinity;

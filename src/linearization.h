@@ -1,5 +1,7 @@
-// The shell energy's residual blocks (Ceres cost functions) and their
-// linearization, assembled straight into a fixed sparsity pattern: the upper
+// The shell energy's residual blocks and their linearization: the edge and
+// wedge residuals evaluated by their Ceres cost functions' own code
+// (cost_functions.h) from packed weights and targets, the volume blocks by
+// their cost functions, assembled straight into a fixed sparsity pattern: the upper
 // triangle of J^T J of the edge and wedge blocks (optionally with the
 // stretched edges' second-order terms), the gradient J^T r, and one
 // dense column of J^T per closed component's volume block (which touches
