@@ -41,9 +41,9 @@ struct Contribution {
 //! The 3x3 block of J^T J that one pair of a block's free vertices adds, in
 //! the column of the slot `col`, whose unknown number is the larger; packed
 //! (12 bytes), so that assembling reads these in order and the Jacobians
-//! but not the blocks. Measured on the camel of bench/scale.sh: 1.3 ms on
-//! two threads instead of 3.9 when each term was a block number and a pair
-//! looked up in the block.
+//! but not the blocks. Measured on the camel of bench/scale.sh: an assembly
+//! took 1.8 ms on two threads (2.7 on one) instead of 3.9 (7.2) when each
+//! term was a block number and the number of a pair kept in the block.
 struct HessianTerm {
   int block;
   int rank3;               //!< 3 x the row block's position among the column's row blocks
@@ -217,7 +217,7 @@ struct ShellLinearization::Impl {
   int threads;
   std::vector<int> unknown_of;  //!< vertex -> block column, -1 when fixed
   int columns = 0;              //!< free vertices
-  ShellQuantities targets;      //!< what the cost blocks read
+  ShellQuantities targets;      //!< what the volume blocks read; block_target's source
   std::vector<LocalBlock> local;
   //! Per local block, packed in block order for evaluate_range(): its weight
   //! and its target, copied from `targets` by set_targets(). The residuals
