@@ -102,27 +102,44 @@ TriangleMesh squashed_to_60_percent(const TriangleMesh& sphere) {
   return squashed;
 }
 
+//! Each frame of an interpolation of `sphere` to `squashed` is a minimum: a
+//! strict solve from it (no remaining-decrease test, many iterations)
+//! lowers its energy by less than 1e-6 of it.
+void expect_minima(const TriangleMesh& sphere, const TriangleMesh& squashed,
+                   const InterpolationOptions& options, const Interpolation& result) {
+  const ShellModel model(sphere, {&squashed}, options.stiffness);
+  SolverOptions strict;
+  strict.remaining_tolerance = 0;
+  strict.max_iterations = 500;
+  for (const FrameReport& report : result.reports) {
+    FrameSolver solver(model, std::vector<bool>(sphere.vertex_count(), false), 2.0, strict);
+    std::vector<Vec3> positions = result.frames[report.frame];
+    const FrameResult polished = solver.solve(model.targets({report.t}), positions);
+    EXPECT_NEAR(polished.final_energy, report.solve.final_energy, 1e-6 * report.solve.final_energy)
+        << "frame " << report.frame;
+  }
+}
+
 TEST(Solver, SquashedSphereConvergesWithoutSubsteps) {
   // Squashed to 60 % of its height at the same volume, without pins: its
   // targets are not reachable, the residuals stay large and Gauss-Newton
   // converges linearly (and creeps past saddles where the shell buckles).
-  // Each frame must converge in one solve, at the energy of a solve with only
-  // the strict tests (remaining_tolerance 0) within 1 %.
+  // Each frame must converge in one solve, at a minimum. (Not compared with
+  // a whole strict interpolation: which minimum the sphere buckles into
+  // depends on rounding. With OpenBLAS on one thread and the LM damping
+  // carried between solves, such a run fell into another in frame 2, 15 %
+  // above the one this run finds, from which a strict solve does not move.)
   const TriangleMesh sphere = icosphere(2);
   const TriangleMesh squashed = squashed_to_60_percent(sphere);
   InterpolationOptions options;
   options.frames = 8;
   const Interpolation result = interpolate(sphere, squashed, {}, options);
-  options.solver.remaining_tolerance = 0;
-  const Interpolation strict = interpolate(sphere, squashed, {}, options);
   ASSERT_EQ(result.reports.size(), 6u);
-  for (size_t k = 0; k < result.reports.size(); ++k) {
-    EXPECT_TRUE(result.reports[k].solve.converged) << "frame " << k + 1;
-    EXPECT_EQ(result.reports[k].solves, 1) << "frame " << k + 1;
-    const double reference = strict.reports[k].solve.final_energy;
-    EXPECT_NEAR(result.reports[k].solve.final_energy, reference, 0.01 * reference)
-        << "frame " << k + 1;
+  for (const FrameReport& report : result.reports) {
+    EXPECT_TRUE(report.solve.converged) << "frame " << report.frame;
+    EXPECT_EQ(report.solves, 1) << "frame " << report.frame;
   }
+  expect_minima(sphere, squashed, options, result);
 }
 
 TEST(Solver, SubspaceStepsSpeedUpLargeResidualsAtTheSameEnergies) {
@@ -183,17 +200,7 @@ TEST(Solver, InterpolationWithSubspaceStepsReachesMinima) {
     subspace_steps += report.solve.subspace_steps;
   }
   EXPECT_GT(subspace_steps, 0);
-  const ShellModel model(sphere, {&squashed}, options.stiffness);
-  SolverOptions strict;
-  strict.remaining_tolerance = 0;
-  strict.max_iterations = 500;
-  for (const FrameReport& report : with.reports) {
-    FrameSolver solver(model, std::vector<bool>(sphere.vertex_count(), false), 2.0, strict);
-    std::vector<Vec3> positions = with.frames[report.frame];
-    const FrameResult polished = solver.solve(model.targets({report.t}), positions);
-    EXPECT_NEAR(polished.final_energy, report.solve.final_energy, 1e-6 * report.solve.final_energy)
-        << "frame " << report.frame;
-  }
+  expect_minima(sphere, squashed, options, with);
 }
 
 TEST(Solver, SubspaceStepsLeaveSmallResidualsAlone) {
