@@ -156,8 +156,8 @@ BlockOrder order_by_column(const ShellTopology& topology, const std::vector<int>
 struct ShellLinearization::Impl {
   Impl(const ShellModel& model, const std::vector<bool>& fixed, int threads);
   void build_pattern();
-  //! block_target from `targets`.
-  void copy_targets();
+  //! block_target from the lengths and angles of `q`.
+  void copy_targets(const ShellQuantities& q);
   void build_gathers();
   bool evaluate_blocks(const std::vector<Vec3>& x, bool with_jacobians);
   //! Evaluates local blocks [begin, end) (evaluate_blocks' thread body).
@@ -217,10 +217,13 @@ struct ShellLinearization::Impl {
   int threads;
   std::vector<int> unknown_of;  //!< vertex -> block column, -1 when fixed
   int columns = 0;              //!< free vertices
-  ShellQuantities targets;      //!< what the volume blocks read; block_target's source
+  //! The volume blocks read its volumes, which set_targets() keeps current;
+  //! its lengths and angles stay the rest shape's, only read to make the
+  //! blocks (block_target holds the current ones).
+  ShellQuantities targets;
   std::vector<LocalBlock> local;
   //! Per local block, packed in block order for evaluate_range(): its weight
-  //! and its target, copied from `targets` by set_targets(). The residuals
+  //! and its target, which set_targets() copies in. The residuals
   //! are evaluated from these by the cost functions' own code
   //! (cost_functions.h), not through each block's Ceres cost function (an
   //! allocation of its own, reading its target from `targets` in the
@@ -297,7 +300,7 @@ ShellLinearization::Impl::Impl(const ShellModel& model, const std::vector<bool>&
   for (size_t b = 0; b < local.size(); ++b)
     block_weight[b] =
         local[b].edge ? weights.stretch[local[b].element] : weights.bend[local[b].element];
-  copy_targets();
+  copy_targets(targets);
   block_columns.assign(local.size(), {-1, -1, -1, -1});
   for (size_t b = 0; b < local.size(); ++b)
     std::copy(local[b].unknown.begin(), local[b].unknown.begin() + local[b].size,
@@ -590,16 +593,15 @@ const std::vector<int>& ShellLinearization::diagonal() const { return impl_->dia
 void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
 bool ShellLinearization::second_order() const { return impl_->second_order; }
 
-void ShellLinearization::Impl::copy_targets() {
+void ShellLinearization::Impl::copy_targets(const ShellQuantities& q) {
   block_target.resize(local.size());
   for (size_t b = 0; b < local.size(); ++b)
-    block_target[b] =
-        local[b].edge ? targets.lengths[local[b].element] : targets.angles[local[b].element];
+    block_target[b] = local[b].edge ? q.lengths[local[b].element] : q.angles[local[b].element];
 }
 
 void ShellLinearization::set_targets(const ShellQuantities& q) {
-  copy_in_place(q, impl_->targets);
-  impl_->copy_targets();
+  std::copy(q.volumes.begin(), q.volumes.end(), impl_->targets.volumes.begin());
+  impl_->copy_targets(q);
 }
 
 double ShellLinearization::energy(const std::vector<Vec3>& x) {
