@@ -62,7 +62,7 @@ const char* const kHelp =
     "  --max-iterations K solver iterations per solve (default 30); a frame that\n"
     "                     needs more is solved in substeps from the previous one\n"
     "  --continuations C  times a solve still lowering the energy at K iterations\n"
-    "                     goes on for K more before the frame is split (default 3)\n"
+    "                     goes on for K more before the frame is split (default 10)\n"
     "  --ease CURVE       timing: linear (default), in, out, in-out, or a CSS cubic\n"
     "                     Bezier x1,y1,x2,y2; maps frame k/(N-1) to the time t\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"

@@ -133,18 +133,27 @@ class Stepper {
 
   //! One solve at t from the current state, extrapolated; keeps the result
   //! if it converged. A solve that reaches the iteration limit while still
-  //! lowering the energy goes on from where it stopped, up to
-  //! options_.continuations times, before the step is split: halving the
-  //! step does not make a slowly converging solve (large residuals, a shell
-  //! buckling) any faster. Measured on the squashed sphere of bench/scale.sh
-  //! at 2,562 vertices, 24 frames: 72 s in all with 3 continuations, and not
-  //! done after 300 s with none (substeps down to 1/64 in most frames).
+  //! lowering the energy goes on from where it stopped (FrameSolver::resume,
+  //! with its factor), up to options_.continuations times, before the step
+  //! is split: halving the step does not make a slowly converging solve
+  //! (large residuals, a shell buckling) any faster. Measured on the squashed
+  //! sphere of bench/scale.sh at 2,562 vertices, 24 frames: 72 s in all with
+  //! 3 continuations, and not done after 300 s with none (substeps down to
+  //! 1/64 in most frames). At 10,242 vertices a frame went on up to 7 times
+  //! with no limit: over 22, 24 and 26 frames 10 continuations instead of 3
+  //! took 1,449, 1,348 and 1,726 iterations instead of 7,262, 4,286 and
+  //! 3,816 (212, 215 and 280 factorizations instead of 909, 793 and 732) and
+  //! split no frame; at 2,562 vertices over 20 to 28 frames, 4,593 instead
+  //! of 6,954 (660 instead of 1,034). The frames end in other buckled
+  //! minima: on average 3 to 16 % higher in energy at 10k, 1 % lower at
+  //! 2.5k. Resuming instead of solving afresh then saved 13 % of the 2.5k
+  //! sphere's factorizations (573 instead of 660).
   bool attempt(double t, FrameReport& report) {
     const ShellQuantities targets = segment_.targets(t);
     std::vector<Vec3> x = first_guess(t, targets, options_.extrapolate);
     FrameResult r = solve(solver_, t, targets, x, report);
     for (int k = 0; k < options_.continuations && !r.converged && progressing(r); ++k) {
-      r = solver_.solve(targets, x);
+      r = solver_.resume(targets, x);
       add_solve(report.solve, r, false);
       ++report.continuations;
     }

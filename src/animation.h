@@ -24,8 +24,9 @@ struct InterpolationOptions {
   bool extrapolate = true;
   //! A solve that reaches the iteration limit while still lowering the
   //! energy goes on from where it stopped up to this many times before the
-  //! step is split into substeps (0: split at once).
-  int continuations = 3;
+  //! step is split into substeps (0: split at once). animation.cpp says
+  //! why 10.
+  int continuations = 10;
   //! Groups of vertices (welded numbers) that move as rigid bodies between
   //! their keyframe positions (PinPaths), with a name each for messages.
   std::vector<std::vector<int>> rigid_pin_groups;

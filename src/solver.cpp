@@ -106,8 +106,9 @@ struct FrameSolver::Impl {
                    Eigen::VectorXd& alpha_step);
   //! Minimizes over the positions, and over alpha too when it is given (the
   //! targets are then model.targets(*alpha) and `targets` is ignored).
+  //! `resume`: FrameSolver::resume().
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions,
-                    std::vector<double>* alpha);
+                    std::vector<double>* alpha, bool resume = false);
 
   const ShellModel& model;
   SolverOptions options;
@@ -161,6 +162,9 @@ struct FrameSolver::Impl {
   bool model_was_off = false;
   //! The damping the last solve ended with (0 before the first).
   double carried_damping = 0;
+  //! The last solve's last two accepted decreases, for a resumed solve's
+  //! rate test.
+  double kept_decrease = 0, kept_decrease_before = 0;
   //! positions + a step + b last_move, for the unknowns (last_move unused
   //! when b is 0).
   void combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step, double a, double b,
@@ -368,7 +372,8 @@ bool FrameSolver::Impl::weight_step(double damping, const Eigen::VectorXd& solve
 }
 
 FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
-                                     std::vector<Vec3>& positions, std::vector<double>* alpha) {
+                                     std::vector<Vec3>& positions, std::vector<double>* alpha,
+                                     bool resume) {
   if (alpha && alpha->size() != static_cast<size_t>(model.example_count()))
     throw SolverError(std::to_string(alpha->size()) + " example weights for " +
                       std::to_string(model.example_count()) + " examples");
@@ -406,7 +411,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   }
   double energy = timed_evaluate(positions, true);
   result.initial_energy = result.final_energy = energy;
-  rounded_preconditioner = true;
+  if (!resume) rounded_preconditioner = true;
   if (!std::isfinite(energy)) {
     result.reason = "the starting shape has a collapsed triangle";
     return result;
@@ -423,9 +428,11 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   save_diagonal();
 
   std::vector<Vec3> trial = positions, subspace = positions;
-  secant_valid = model_was_off = false;
+  if (!resume) secant_valid = model_was_off = false;
   double damping = options.initial_damping;
-  if (options.carry_damping && carried_damping > 0)
+  if (resume && carried_damping > 0)
+    damping = carried_damping;
+  else if (options.carry_damping && carried_damping > 0)
     damping = std::clamp(carried_damping, kLowestCarriedDamping * options.initial_damping,
                          options.initial_damping);
   double damping_growth = 2;
@@ -433,7 +440,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   std::vector<double> trial_alpha = alpha ? *alpha : std::vector<double>();
   // The energy decreases of the last two accepted steps, for the rate of
   // linear convergence (0: none yet).
-  double last_decrease = 0, decrease_before = 0;
+  double last_decrease = resume ? kept_decrease : 0;
+  double decrease_before = resume ? kept_decrease_before : 0;
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
     // Reuse the last factorization as a preconditioner while it keeps the
@@ -444,8 +452,9 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     Eigen::VectorXd residual;
     bool solved = false, exact = false;
     // The first step of a solve refactors: a new frame's start is a new
-    // shape. With alpha unknown every step does (weight_step).
-    if (factor_valid && result.iterations > 1 && last_cg_iterations <= kRefactorAfter &&
+    // shape (a resumed solve goes on with the factor it had). With alpha
+    // unknown every step does (weight_step).
+    if (factor_valid && (result.iterations > 1 || resume) && last_cg_iterations <= kRefactorAfter &&
         alpha == nullptr) {
       ScopedTimer timer(result.solve_seconds);
       solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
@@ -667,6 +676,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     result.reason = "iteration limit (" + std::to_string(options.max_iterations) + ") reached";
   result.final_energy = energy;
   result.final_damping = carried_damping = damping;
+  kept_decrease = last_decrease;
+  kept_decrease_before = decrease_before;
   return result;
 }
 
@@ -698,6 +709,11 @@ FrameSolver::~FrameSolver() = default;
 
 FrameResult FrameSolver::solve(const ShellQuantities& targets, std::vector<Vec3>& positions) {
   return impl_ ? impl_->solve(targets, positions, nullptr) : reference_->solve(targets, positions);
+}
+
+FrameResult FrameSolver::resume(const ShellQuantities& targets, std::vector<Vec3>& positions) {
+  return impl_ ? impl_->solve(targets, positions, nullptr, true)
+               : reference_->solve(targets, positions);
 }
 
 double FrameSolver::energy(const ShellQuantities& targets, const std::vector<Vec3>& positions) {

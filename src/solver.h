@@ -101,6 +101,13 @@ class FrameSolver {
   //! and the result says why.
   FrameResult solve(const ShellQuantities& targets, std::vector<Vec3>& positions);
 
+  //! Goes on with a solve that stopped at the iteration limit: as solve(),
+  //! but with the factor, the damping, the last move and the decreases the
+  //! last solve ended with, so the first step need not refactor.
+  //! \pre the last call was solve() or resume() with these targets, and
+  //! `positions` holds what it returned.
+  FrameResult resume(const ShellQuantities& targets, std::vector<Vec3>& positions);
+
   //! E(positions) against `targets`, evaluated as solve() evaluates it (on
   //! the evaluation threads); infinity (or NaN) for a collapsed triangle.
   //! For choosing among starting shapes.

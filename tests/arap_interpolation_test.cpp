@@ -14,12 +14,6 @@
 namespace shellmorph {
 namespace {
 
-double largest_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  double largest = 0;
-  for (size_t v = 0; v < a.size(); ++v) largest = std::max(largest, (a[v] - b[v]).norm());
-  return largest;
-}
-
 std::vector<Vec3> turned(const std::vector<Vec3>& positions, double degrees) {
   const Eigen::Matrix3d r =
       Eigen::AngleAxisd(degrees * M_PI / 180, Vec3(0.3, 0.2, 1).normalized()).toRotationMatrix();

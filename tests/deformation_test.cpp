@@ -41,12 +41,6 @@ std::vector<Handle> operator+(std::vector<Handle> a, const std::vector<Handle>& 
   return a;
 }
 
-double largest_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  double largest = 0;
-  for (size_t v = 0; v < a.size(); ++v) largest = std::max(largest, (a[v] - b[v]).norm());
-  return largest;
-}
-
 TEST(Deformation, HandlesOnTheExampleReproduceIt) {
   // The sample box: every vertex is a handle, only alpha is free.
   const TriangleMesh box = unit_box(), pulled = stretched(box, 1.5);

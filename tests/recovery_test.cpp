@@ -23,12 +23,6 @@ TriangleMesh pulled_box() {
   return box;
 }
 
-double largest_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  double worst = 0;
-  for (size_t v = 0; v < a.size(); ++v) worst = std::max(worst, (a[v] - b[v]).norm());
-  return worst;
-}
-
 bool all_finite(const std::vector<Vec3>& x) {
   for (const Vec3& p : x)
     if (!p.allFinite()) return false;

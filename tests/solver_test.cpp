@@ -276,6 +276,47 @@ TEST(Solver, LaterSolvesStartFromTheDampingTheLastEndedWith) {
   EXPECT_GT(clamped, 0);  // the bounds were met
 }
 
+TEST(Solver, ResumedSolvesGoOnWithTheirFactor) {
+  // The tube bending from straight to half its bend, two iterations a solve:
+  // each solve that stops at the limit is gone on with, by resume() (with
+  // the factor, damping and decreases it ended with) or by a fresh solve().
+  // Both reach the minimum of one solve with the default limit; resuming
+  // refactors less, and some of its solves not at all.
+  const TubeSample tube = tube_sample();
+  const InterpolationOptions defaults;
+  const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
+  std::vector<bool> fixed(tube.straight.mesh.vertex_count(), false);
+  for (int p : tube.pins) fixed[p] = true;
+  const ShellQuantities targets = model.targets({0.5});
+  const double scale = length_scale(tube.straight.mesh);
+  FrameSolver reference(model, fixed, scale);
+  std::vector<Vec3> expected = tube.straight.mesh.positions;
+  ASSERT_TRUE(reference.solve(targets, expected).converged);
+
+  std::map<bool, int> factorizations, solves, unfactored;
+  for (const bool resume : {true, false}) {
+    SolverOptions options;
+    options.max_iterations = 2;
+    FrameSolver solver(model, fixed, scale, options);
+    std::vector<Vec3> x = tube.straight.mesh.positions;
+    FrameResult r = solver.solve(targets, x);
+    ASSERT_FALSE(r.converged) << "the test needs a solve that stops at the limit";
+    for (int k = 0; k < 50 && !r.converged; ++k) {
+      r = resume ? solver.resume(targets, x) : solver.solve(targets, x);
+      factorizations[resume] += r.factorizations;
+      ++solves[resume];
+      if (r.factorizations == 0) ++unfactored[resume];
+    }
+    ASSERT_TRUE(r.converged) << r.reason;
+    EXPECT_LT(largest_distance(x, expected), 1e-5 * scale) << "resume " << resume;
+  }
+  EXPECT_EQ(unfactored[false], 0);  // a fresh solve factors at its first step
+  EXPECT_GT(unfactored[true], 0);
+  EXPECT_LT(factorizations[true], factorizations[false]);
+  RecordProperty("solves_resumed", solves[true]);
+  RecordProperty("solves_fresh", solves[false]);
+}
+
 TEST(Solver, RejectsInvalidOptions) {
   const TriangleMesh box = unit_box();
   const ShellModel model(box, {&box}, Stiffness{});

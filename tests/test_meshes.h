@@ -22,6 +22,9 @@ TriangleMesh grid_box(int n);
 //! The tetrahedron (0,0,0), (1,0,0), (0,1,0), (0,0,1): 4 vertices, 4 triangles.
 TriangleMesh tetrahedron();
 
+//! The largest distance between corresponding points of a and b.
+double largest_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
+
 //! Writes `contents` (any bytes) to `name` inside a directory private to this
 //! test process and returns the file's path.
 //! \throw std::runtime_error if the file cannot be written.
