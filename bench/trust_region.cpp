@@ -1,7 +1,7 @@
 // Whether a shape's many iterations a frame are the solver's doing or the
 // problem's (issue 3: the squashed sphere, which buckles). Each in-between
 // frame is solved from the previous frame's solution twice: by shellmorph's
-// solver (with the animation's continuations) and by a trust-region Newton
+// solver (resumed as the animation resumes it) and by a trust-region Newton
 // method on the exact Hessian, which follows negative curvature where
 // Levenberg-Marquardt's positive semidefinite model cannot: Steihaug-Toint
 // conjugate gradients, the Hessian's products taken by central differences
@@ -250,7 +250,7 @@ class TrustRegionNewton {
   Eigen::LDLT<Eigen::MatrixXd> capacitance_;
 };
 
-//! shellmorph's solver as the animation runs it: continued while it stops
+//! shellmorph's solver as the animation runs it: resumed while it stops
 //! at the iteration limit still lowering the energy.
 Outcome solve_levenberg_marquardt(FrameSolver& solver, const ShellQuantities& targets,
                                   std::vector<Vec3>& x) {
@@ -262,7 +262,7 @@ Outcome solve_levenberg_marquardt(FrameSolver& solver, const ShellQuantities& ta
   out.factorizations = r.factorizations;
   for (int k = 0; k < defaults.continuations && !r.converged && r.final_energy < r.initial_energy;
        ++k) {
-    r = solver.solve(targets, x);
+    r = solver.resume(targets, x);
     out.iterations += r.iterations;
     out.factorizations += r.factorizations;
   }
