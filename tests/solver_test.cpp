@@ -43,6 +43,13 @@ TubeSample tube_sample() {
   return tube;
 }
 
+//! Per vertex: one of the tube's pins.
+std::vector<bool> pinned(const TubeSample& tube) {
+  std::vector<bool> fixed(tube.straight.mesh.vertex_count(), false);
+  for (int p : tube.pins) fixed[p] = true;
+  return fixed;
+}
+
 TEST(Solver, MatchesStockCeresFrameByFrame) {
   const TubeSample tube = tube_sample();
   const MeshFile& straight = tube.straight;
@@ -251,8 +258,7 @@ TEST(Solver, LaterSolvesStartFromTheDampingTheLastEndedWith) {
   const TubeSample tube = tube_sample();
   const InterpolationOptions defaults;
   const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
-  std::vector<bool> fixed(tube.straight.mesh.vertex_count(), false);
-  for (int p : tube.pins) fixed[p] = true;
+  const std::vector<bool> fixed = pinned(tube);
   const ShellQuantities targets = model.targets({0.5});
   int clamped = 0;
   for (const double initial : {1e-8, 1e-3, 1e-1})
@@ -285,8 +291,7 @@ TEST(Solver, ResumedSolvesGoOnWithTheirFactor) {
   const TubeSample tube = tube_sample();
   const InterpolationOptions defaults;
   const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
-  std::vector<bool> fixed(tube.straight.mesh.vertex_count(), false);
-  for (int p : tube.pins) fixed[p] = true;
+  const std::vector<bool> fixed = pinned(tube);
   const ShellQuantities targets = model.targets({0.5});
   const double scale = length_scale(tube.straight.mesh);
   FrameSolver reference(model, fixed, scale);
