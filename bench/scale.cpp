@@ -98,12 +98,16 @@ void print_header() {
       "solves + CG, evaluation; setup: outside the frames;\n"
       "# frm: frames, K/N when only the first K in-between frames of N were solved;\n"
       "# edge_%%, vol_%%: worst frame's relative RMS edge-length and volume error; lin_*: linear "
-      "blend's; nc: frames not converged; sub/fr: subspace steps per frame\n");
+      "blend's; nc: frames not converged; sub/fr: subspace steps per frame;\n"
+      "# cg/fr: conjugate-gradient iterations per frame, one solve with the factor each (its "
+      "single-precision copy until that fails in a solve); ex/fr: steps per frame solved "
+      "directly by the exact factor, once the copy has failed\n");
   std::printf(
-      "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s\n",
+      "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s %7s "
+      "%6s\n",
       "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio", "fact_s",
       "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge", "lin_vol", "nc",
-      "sub/fr");
+      "sub/fr", "cg/fr", "ex/fr");
 }
 
 //! The linear blend of the keyframes at t.
@@ -179,7 +183,7 @@ int run(const Arguments& a) {
   const double rss = peak_rss_mib();
 
   double iterations = 0, factorizations = 0, seconds = 0, fact_s = 0, cg_s = 0, eval_s = 0,
-         subspace = 0;
+         subspace = 0, cg = 0, exact = 0;
   for (const FrameReport& r : result.reports) {
     iterations += r.solve.iterations;
     factorizations += r.solve.factorizations;
@@ -188,6 +192,8 @@ int run(const Arguments& a) {
     cg_s += r.solve.solve_seconds;
     eval_s += r.solve.evaluation_seconds;
     subspace += r.solve.subspace_steps;
+    cg += r.solve.preconditioned_iterations;
+    exact += r.solve.exact_steps;
   }
   const double n = result.reports.size();
   const double per_factorization = factorizations > 0 ? fact_s / factorizations : 0;
@@ -200,12 +206,12 @@ int run(const Arguments& a) {
                                  : std::to_string(a.frames);
   std::printf(
       "%-14s %7d %5s %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
-      "%8.4f %8.3f %8.3f %3d %6.2f\n",
+      "%8.4f %8.3f %8.3f %3d %6.2f %7.1f %6.2f\n",
       a.name.c_str(), source.mesh.vertex_count(), frames.c_str(), a.solver.c_str(), iterations / n,
       factorizations / n, per_frame, per_factorization,
       per_factorization > 0 ? per_frame / per_factorization : 0.0, fact_s / n, cg_s / n, eval_s / n,
       total - seconds, rss, 100 * e.edge, 100 * e.volume, 100 * e.blend_edge, 100 * e.blend_volume,
-      not_converged, subspace / n);
+      not_converged, subspace / n, cg / n, exact / n);
   std::fflush(stdout);
   return 0;
 }

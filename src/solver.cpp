@@ -479,6 +479,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       if (!solved) {
         last_cg_iterations = 0;
         exact = true;
+        ++result.exact_steps;
         // Exact: the factor is current.
         const Eigen::VectorXd solved_gradient =
             unknowns > 0 ? prepare_preconditioner(-gradient) : Eigen::VectorXd();
@@ -689,6 +690,7 @@ void add_solve(FrameResult& total, const FrameResult& r, bool first) {
   total.evaluation_seconds += r.evaluation_seconds;
   total.solve_seconds += r.solve_seconds;
   total.preconditioned_iterations += r.preconditioned_iterations;
+  total.exact_steps += r.exact_steps;
   total.subspace_steps += r.subspace_steps;
   total.final_energy = r.final_energy;
   total.final_damping = r.final_damping;

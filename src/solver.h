@@ -64,8 +64,11 @@ struct FrameResult {
   double factorization_seconds = 0;   //!< spent in numeric factorizations
   double evaluation_seconds = 0;      //!< spent evaluating residuals and Jacobians
   double solve_seconds = 0;           //!< spent in triangular solves and products
-  int preconditioned_iterations = 0;  //!< conjugate-gradient steps on a reused factor
-  int subspace_steps = 0;             //!< accepted steps improved on the plane of the last move
+  int preconditioned_iterations = 0;  //!< conjugate-gradient iterations (each one triangular solve)
+  //! Steps solved by the exact factor because its single-precision copy
+  //! failed (and, with the example weights unknown, every step).
+  int exact_steps = 0;
+  int subspace_steps = 0;  //!< accepted steps improved on the plane of the last move
   double initial_energy = 0;
   double final_energy = 0;
   //! Levenberg-Marquardt damping (relative to J^T J's diagonal) at the end:

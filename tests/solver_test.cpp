@@ -62,6 +62,10 @@ TEST(Solver, MatchesStockCeresFrameByFrame) {
     const double e = ours.reports[k].solve.final_energy;
     const double reference = ceres.reports[k].solve.final_energy;
     EXPECT_TRUE(ours.reports[k].solve.converged) << k;
+    // Its steps are solved by conjugate gradients with the factor's
+    // single-precision copy, never by the exact factor.
+    EXPECT_GT(ours.reports[k].solve.preconditioned_iterations, 0) << k;
+    EXPECT_EQ(ours.reports[k].solve.exact_steps, 0) << k;
     // Documented: within 1 % of the reference energy (plus 1e-9).
     EXPECT_NEAR(e, reference, 0.01 * reference + 1e-9) << "frame " << k + 1;
     double squared = 0;
@@ -400,6 +404,10 @@ TEST(Solver, ExampleWeightsMatchStockCeres) {
   EXPECT_NEAR(a.final_energy, b.final_energy, 0.01 * b.final_energy + 1e-9);
   EXPECT_NEAR(our_alpha[0], reference_alpha[0], 1e-3);
   EXPECT_GT(our_alpha[0], 0.1);
+  // With the weights unknown every step is solved by the exact factor.
+  EXPECT_GT(a.exact_steps, 0);
+  EXPECT_LE(a.exact_steps, a.iterations);
+  EXPECT_EQ(a.preconditioned_iterations, 0);
   std::printf("alpha %.6f (Ceres %.6f), E %.6g (Ceres %.6g), %d iterations (Ceres %d)\n",
               our_alpha[0], reference_alpha[0], a.final_energy, b.final_energy, a.iterations,
               b.iterations);
