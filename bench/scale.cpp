@@ -7,13 +7,14 @@
 //   bench_scale --header
 //   bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]
 //               [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]
-//               [--solve-frames K] [--no-subspace]
+//               [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]
 //
 // --solve-frames K solves only the first K in-between frames of the N-frame
 // animation (same spacing in t, so each solve is as hard as in the full run)
 // and averages over those; for slow baselines on large meshes.
 // --no-subspace turns the solver's subspace steps off (SolverOptions::subspace),
-// to measure what they gain.
+// to measure what they gain. --stretch, --bend and --volume are the
+// stiffnesses, as in shellmorph interpolate (defaults the same).
 //
 // For the Ceres solvers "factorizations" are Ceres's linear solves and their
 // seconds its linear solver time (for CGNR: conjugate gradients, no
@@ -43,6 +44,7 @@ struct Arguments {
   int threads = 0;
   int solve_frames = 0;  //!< 0: all in-between frames
   bool subspace = true;
+  Stiffness stiffness;
 };
 
 //! Thrown from the frame callback to stop after --solve-frames frames.
@@ -52,7 +54,7 @@ const char kUsage[] =
     "usage: bench_scale --header\n"
     "       bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]\n"
     "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n"
-    "                   [--solve-frames K] [--no-subspace]\n";
+    "                   [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]\n";
 
 bool parse(int argc, char** argv, Arguments& a) {
   std::vector<std::string> positionals;
@@ -71,6 +73,12 @@ bool parse(int argc, char** argv, Arguments& a) {
       a.solve_frames = std::stoi(argv[++i]);
     else if (arg == "--no-subspace")
       a.subspace = false;
+    else if (arg == "--stretch" && has_value)
+      a.stiffness.stretch = std::stod(argv[++i]);
+    else if (arg == "--bend" && has_value)
+      a.stiffness.bend = std::stod(argv[++i]);
+    else if (arg == "--volume" && has_value)
+      a.stiffness.volume = std::stod(argv[++i]);
     else if (arg.rfind("--", 0) == 0)
       return false;
     else
@@ -80,7 +88,9 @@ bool parse(int argc, char** argv, Arguments& a) {
   a.name = positionals[0];
   a.source = positionals[1];
   a.target = positionals[2];
-  if (a.solve_frames < 0) return false;
+  if (a.solve_frames < 0 || !(a.stiffness.stretch > 0) || !(a.stiffness.bend >= 0) ||
+      !(a.stiffness.volume >= 0))
+    return false;
   return a.solver == "shellmorph" || a.solver == "ceres-cgnr" || a.solver == "ceres-cholesky";
 }
 
@@ -156,6 +166,7 @@ int run(const Arguments& a) {
   options.solver.backend = backend(a.solver);
   options.solver.threads = a.threads;
   options.solver.subspace = a.subspace;
+  options.stiffness = a.stiffness;
   int not_converged = 0;
   // Collected here rather than taken from interpolate()'s result, so that
   // --solve-frames can stop the animation early by throwing from the callback.

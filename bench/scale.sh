@@ -42,10 +42,11 @@ declare -A seconds  # "name solver" -> s/frame, or ">S" for a run stopped after 
 
 note() { echo "# $*"; }
 
-# run NAME SOLVER SOURCE TARGET PINS FRAMES: one table row (PINS may be "")
+# run NAME SOLVER SOURCE TARGET PINS FRAMES [BENCH_SCALE OPTION...]: one table
+# row (PINS may be "")
 run() {
   local name=$1 solver=$2 source=$3 target=$4 pins=$5 frames=$6 line rc=0 solved
-  local args=("$name" "$source" "$target" --frames "$frames" --solver "$solver")
+  local args=("$name" "$source" "$target" --frames "$frames" --solver "$solver" "${@:7}")
   [ -n "$pins" ] && args+=(--pins "$pins")
   solved=$((frames - 2))
   if [ "$solver" != shellmorph ] && [ -n "$baseline_solve" ]; then
@@ -64,7 +65,8 @@ run() {
   fi
 }
 
-# row NAME VERTICES SOURCE TARGET PINS FRAMES: shellmorph, then the Ceres baselines
+# row NAME VERTICES SOURCE TARGET PINS FRAMES [OPTION...]: shellmorph, then the
+# Ceres baselines
 row() {
   local name=$1 vertices=$2
   shift 2
@@ -132,6 +134,8 @@ if [ "$rows" != large ]; then
   row sphere2k 2562 "$work/sphere2k-0.obj" "$work/sphere2k-1.obj" "" 24
   python3 "$here/make_sphere.py" 5 "$work/sphere-0.obj" "$work/sphere-1.obj"
   row sphere10k 10242 "$work/sphere-0.obj" "$work/sphere-1.obj" "" 24
+  # The same with the volume free to give: it does not buckle (README, Speed).
+  row sphere10k-v10 10242 "$work/sphere-0.obj" "$work/sphere-1.obj" "" 24 --volume 10
   if [ -d "$data" ]; then
     row finger 2046 "$data/finger0.ply" "$data/finger1.ply" "$data/finger_pins.txt" 24
     row cactus 5261 "$data/cactus0.ply" "$data/cactus18.ply" "$data/cactus_pins.txt" 24
