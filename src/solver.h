@@ -64,7 +64,7 @@ struct FrameResult {
   double factorization_seconds = 0;   //!< spent in numeric factorizations
   double evaluation_seconds = 0;      //!< spent evaluating residuals and Jacobians
   double solve_seconds = 0;           //!< spent in triangular solves and products
-  int preconditioned_iterations = 0;  //!< conjugate-gradient iterations (each one triangular solve)
+  int preconditioned_iterations = 0;  //!< conjugate-gradient iterations, one solve each
   //! Steps solved by the exact factor because its single-precision copy
   //! failed (and, with the example weights unknown, every step).
   int exact_steps = 0;
