@@ -251,8 +251,8 @@ class TrustRegionNewton {
 };
 
 //! shellmorph's solver as the animation runs it: resumed while it stops
-//! at the iteration limit still lowering the energy (Stepper::progressing
-//! in animation.cpp).
+//! at the iteration limit still lowering the energy
+//! (stopped_while_progressing, as in animation.cpp).
 Outcome solve_levenberg_marquardt(FrameSolver& solver, const ShellQuantities& targets,
                                   std::vector<Vec3>& x) {
   const auto start = std::chrono::steady_clock::now();
@@ -261,10 +261,9 @@ Outcome solve_levenberg_marquardt(FrameSolver& solver, const ShellQuantities& ta
   FrameResult r = solver.solve(targets, x);
   out.iterations = r.iterations;
   out.factorizations = r.factorizations;
-  auto progressing = [&](const FrameResult& f) {
-    return f.iterations >= defaults.solver.max_iterations && f.final_energy < f.initial_energy;
-  };
-  for (int k = 0; k < defaults.continuations && !r.converged && progressing(r); ++k) {
+  for (int k = 0; k < defaults.continuations && !r.converged &&
+                  stopped_while_progressing(r, defaults.solver.max_iterations);
+       ++k) {
     r = solver.resume(targets, x);
     out.iterations += r.iterations;
     out.factorizations += r.factorizations;

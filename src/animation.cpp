@@ -152,7 +152,9 @@ class Stepper {
     const ShellQuantities targets = segment_.targets(t);
     std::vector<Vec3> x = first_guess(t, targets, options_.extrapolate);
     FrameResult r = solve(solver_, t, targets, x, report);
-    for (int k = 0; k < options_.continuations && !r.converged && progressing(r); ++k) {
+    for (int k = 0; k < options_.continuations && !r.converged &&
+                    stopped_while_progressing(r, options_.solver.max_iterations);
+         ++k) {
       r = solver_.resume(targets, x);
       add_solve(report.solve, r, false);
       ++report.continuations;
@@ -160,11 +162,6 @@ class Stepper {
     if (!r.converged) return false;
     keep(t, std::move(x));
     return true;
-  }
-
-  //! Stopped by the iteration limit, with the energy lower than it started.
-  bool progressing(const FrameResult& r) const {
-    return r.iterations >= options_.solver.max_iterations && r.final_energy < r.initial_energy;
   }
 
   //! The damped restart: the same substep again from the last good state as

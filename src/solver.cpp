@@ -682,6 +682,10 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   return result;
 }
 
+bool stopped_while_progressing(const FrameResult& r, int max_iterations) {
+  return r.iterations >= max_iterations && r.final_energy < r.initial_energy;
+}
+
 void add_solve(FrameResult& total, const FrameResult& r, bool first) {
   if (first) total.initial_energy = r.initial_energy;
   total.iterations += r.iterations;

@@ -83,6 +83,11 @@ struct FrameResult {
 //! (`first`), the final energy and outcome the last one's.
 void add_solve(FrameResult& total, const FrameResult& r, bool first);
 
+//! Whether a solve is worth going on with by FrameSolver::resume(): it was
+//! stopped by the iteration limit (`max_iterations`, its options') with the
+//! energy lower than it started.
+bool stopped_while_progressing(const FrameResult& r, int max_iterations);
+
 //! One solver per animation: the sparsity pattern and the symbolic
 //! factorization are computed once, in the constructor, and reused by every
 //! solve.

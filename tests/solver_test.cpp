@@ -50,6 +50,19 @@ std::vector<bool> pinned(const TubeSample& tube) {
   return fixed;
 }
 
+//! The tube sample's targets at half its bend, default stiffnesses, its pins
+//! fixed. Built in place (the model refers to the meshes).
+struct HalfBentTube {
+  HalfBentTube() = default;
+  HalfBentTube(const HalfBentTube&) = delete;
+  HalfBentTube& operator=(const HalfBentTube&) = delete;
+
+  TubeSample tube = tube_sample();
+  ShellModel model{tube.straight.mesh, {&tube.bent.mesh}, InterpolationOptions{}.stiffness};
+  std::vector<bool> fixed = pinned(tube);
+  ShellQuantities targets = model.targets({0.5});
+};
+
 TEST(Solver, MatchesStockCeresFrameByFrame) {
   const TubeSample tube = tube_sample();
   const MeshFile& straight = tube.straight;
@@ -259,23 +272,19 @@ TEST(Solver, LaterSolvesStartFromTheDampingTheLastEndedWith) {
   // it started with: the damping the solver's last solve ended with, kept
   // within 1e-4 to 1 times initial_damping, or with the carry off
   // initial_damping itself.
-  const TubeSample tube = tube_sample();
-  const InterpolationOptions defaults;
-  const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
-  const std::vector<bool> fixed = pinned(tube);
-  const ShellQuantities targets = model.targets({0.5});
+  const HalfBentTube half;
   int clamped = 0;
   for (const double initial : {1e-8, 1e-3, 1e-1})
     for (const bool carry : {true, false}) {
       SolverOptions options;
       options.initial_damping = initial;
       options.carry_damping = carry;
-      FrameSolver solver(model, fixed, 4.0, options);
-      std::vector<Vec3> x = tube.straight.mesh.positions;
-      const FrameResult first = solver.solve(targets, x);
+      FrameSolver solver(half.model, half.fixed, 4.0, options);
+      std::vector<Vec3> x = half.tube.straight.mesh.positions;
+      const FrameResult first = solver.solve(half.targets, x);
       ASSERT_TRUE(first.converged) << first.reason;
       ASSERT_GT(first.final_damping, 0);
-      const FrameResult again = solver.solve(targets, x);
+      const FrameResult again = solver.solve(half.targets, x);
       EXPECT_EQ(again.iterations, 1) << again.reason;
       const double expected =
           carry ? std::clamp(first.final_damping, 1e-4 * initial, initial) : initial;
@@ -292,26 +301,22 @@ TEST(Solver, ResumedSolvesGoOnWithTheirFactor) {
   // the factor, damping and decreases it ended with) or by a fresh solve().
   // Both reach the minimum of one solve with the default limit; resuming
   // refactors less, and some of its solves not at all.
-  const TubeSample tube = tube_sample();
-  const InterpolationOptions defaults;
-  const ShellModel model(tube.straight.mesh, {&tube.bent.mesh}, defaults.stiffness);
-  const std::vector<bool> fixed = pinned(tube);
-  const ShellQuantities targets = model.targets({0.5});
-  const double scale = length_scale(tube.straight.mesh);
-  FrameSolver reference(model, fixed, scale);
-  std::vector<Vec3> expected = tube.straight.mesh.positions;
-  ASSERT_TRUE(reference.solve(targets, expected).converged);
+  const HalfBentTube half;
+  const double scale = length_scale(half.tube.straight.mesh);
+  FrameSolver reference(half.model, half.fixed, scale);
+  std::vector<Vec3> expected = half.tube.straight.mesh.positions;
+  ASSERT_TRUE(reference.solve(half.targets, expected).converged);
 
   std::map<bool, int> factorizations, solves, unfactored;
   for (const bool resume : {true, false}) {
     SolverOptions options;
     options.max_iterations = 2;
-    FrameSolver solver(model, fixed, scale, options);
-    std::vector<Vec3> x = tube.straight.mesh.positions;
-    FrameResult r = solver.solve(targets, x);
+    FrameSolver solver(half.model, half.fixed, scale, options);
+    std::vector<Vec3> x = half.tube.straight.mesh.positions;
+    FrameResult r = solver.solve(half.targets, x);
     ASSERT_FALSE(r.converged) << "the test needs a solve that stops at the limit";
     for (int k = 0; k < 50 && !r.converged; ++k) {
-      r = resume ? solver.resume(targets, x) : solver.solve(targets, x);
+      r = resume ? solver.resume(half.targets, x) : solver.solve(half.targets, x);
       factorizations[resume] += r.factorizations;
       ++solves[resume];
       if (r.factorizations == 0) ++unfactored[resume];
