@@ -40,7 +40,7 @@ void FrameLog::write_line(const std::string& line) {
 }
 
 void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
-                           const std::vector<Vec3>& positions) {
+                           const std::vector<Vec3>& positions, int folded) {
   const ShellQuantities targets = segment.targets(r.t);
   const EnergyTerms e = shell_energy(segment.model(), targets, positions);
   const FrameQuality q = measure_quality(segment.model(), targets, positions);
@@ -61,6 +61,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
                                            field("edge_length_error", q.edge_length_error),
                                            field("dihedral_error", q.dihedral_error),
                                            field("volume_error", q.volume_error),
+                                           field("folded_edges", folded),
                                            field("seconds", r.seconds),
                                            field("converged", r.solve.converged)};
   std::string line = "{";
@@ -78,6 +79,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
   max_edge_error_ = std::max(max_edge_error_, q.edge_length_error);
   max_dihedral_error_ = std::max(max_dihedral_error_, q.dihedral_error);
   max_volume_error_ = std::max(max_volume_error_, q.volume_error);
+  max_folded_ = std::max(max_folded_, folded);
 }
 
 void FrameLog::write_summary(int frames, double seconds) {
@@ -89,8 +91,9 @@ void FrameLog::write_summary(int frames, double seconds) {
       field("factorizations", factorizations_) + "," + field("subspace_steps", subspace_steps_) +
       "," + field("max_edge_length_error", max_edge_error_) + "," +
       field("max_dihedral_error", max_dihedral_error_) + "," +
-      field("max_volume_error", max_volume_error_) + "," + field("solve_seconds", solve_seconds_) +
-      "," + field("seconds", seconds) + "," + field("converged", converged_ == solved_) + "}");
+      field("max_volume_error", max_volume_error_) + "," + field("max_folded_edges", max_folded_) +
+      "," + field("solve_seconds", solve_seconds_) + "," + field("seconds", seconds) + "," +
+      field("converged", converged_ == solved_) + "}");
   if (failed_) throw OutputError(path_ + ": cannot write (" + std::strerror(errno) + ")");
 }
 

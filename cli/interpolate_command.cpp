@@ -3,6 +3,7 @@
 #include "animation.h"
 #include "commands.h"
 #include "errors.h"
+#include "fold_warning.h"
 #include "frame_export.h"
 #include "frame_log.h"
 #include "gltf_writer.h"
@@ -353,23 +354,25 @@ int run_interpolate(const std::vector<std::string>& args) {
   int iterations = 0, solved = 0;         // for the progress bar: keyframes are not solved
   std::unique_ptr<SegmentModel> segment;  // the log's energy model, per segment
   int segment_number = -1;
-  auto write_log_line = [&](FrameLog& to, const FrameReport& r,
-                            const std::vector<Vec3>& positions) {
+  FoldWarning folds(keyframes, interpolation.stiffness);
+  auto write_log_line = [&](FrameLog& to, const FrameReport& r, const std::vector<Vec3>& positions,
+                            int folded) {
     if (!segment || segment_number != r.segment) {
       segment_number = r.segment;
       segment = std::make_unique<SegmentModel>(*keyframes[r.segment], *keyframes[r.segment + 1],
                                                interpolation);
     }
-    to.write_frame(r, *segment, positions);
+    to.write_frame(r, *segment, positions, folded);
   };
   const Interpolation animation =
       interpolate_sequence(keyframes, pins, interpolation,
                            [&](const FrameReport& r, const std::vector<Vec3>& positions) {
                              iterations += r.solve.iterations;
+                             const int folded = folds.add(r, positions);
                              report_frame(r, frames, s.verbose, s.quiet, progress.get());
                              if (progress) progress->update(++solved, iterations);
                              // Streamed as frames are done: a farm tails the log.
-                             if (log) write_log_line(*log, r, positions);
+                             if (log) write_log_line(*log, r, positions, folded);
                            });
   if (progress) progress->finish();
   if (!s.quiet) report_substeps(animation.reports);
@@ -378,6 +381,8 @@ int run_interpolate(const std::vector<std::string>& args) {
     std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
                  crossing.size() == 1 ? "frame" : "frames", format_frame_list(crossing).c_str(),
                  crossing.size() == 1 ? "self-intersects" : "self-intersect");
+  if (const std::string dents = folds.message(); !dents.empty() && !s.quiet)
+    std::fprintf(stderr, "%s\n", dents.c_str());
 
   GltfAnimationOptions output;
   output.fps = s.fps;

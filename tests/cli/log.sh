@@ -27,11 +27,13 @@ lines = [json.loads(l) for l in open(sys.argv[1])]
 frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts",
               "iterations", "factorizations", "subspace_steps", "stretch", "bend", "volume",
               "energy",
-              "edge_length_error", "dihedral_error", "volume_error", "seconds", "converged"]
+              "edge_length_error", "dihedral_error", "volume_error", "folded_edges", "seconds",
+              "converged"]
 summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "continuations",
                 "damped_restarts", "iterations", "factorizations", "subspace_steps",
                 "max_edge_length_error",
-                "max_dihedral_error", "max_volume_error", "solve_seconds", "seconds", "converged"]
+                "max_dihedral_error", "max_volume_error", "max_folded_edges", "solve_seconds",
+                "seconds", "converged"]
 frames = [l for l in lines if l["type"] == "frame"]
 assert [f["frame"] for f in frames] == list(range(1, len(frames) + 1)), "frames out of order"
 for f in frames:
@@ -43,6 +45,7 @@ assert list(s) == summary_keys, list(s)
 assert s["solved_frames"] == len(frames) and s["iterations"] == sum(f["iterations"] for f in frames)
 for key in ("solves", "continuations", "damped_restarts", "factorizations", "subspace_steps"):
     assert s[key] == sum(f[key] for f in frames), key
+assert s["max_folded_edges"] == max(f["folded_edges"] for f in frames)
 manual = open(sys.argv[2]).read()
 section = manual[manual.index(".SH LOG FORMAT"):]
 section = section[:section.index("\n.SH", 1)]

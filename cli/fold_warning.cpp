@@ -1,0 +1,43 @@
+#include "fold_warning.h"
+
+#include "mesh_check.h"
+#include "options.h"
+
+namespace shellmorph::cli {
+
+FoldWarning::FoldWarning(const std::vector<const TriangleMesh*>& keyframes,
+                         const Stiffness& stiffness)
+    : keyframes_(keyframes), stiffness_(stiffness), topology_(build_topology(*keyframes.front())) {}
+
+int FoldWarning::add(const FrameReport& report, const std::vector<Vec3>& positions) {
+  if (!counter_ || segment_ != report.segment) {
+    segment_ = report.segment;
+    counter_ = std::make_unique<FoldCounter>(topology_, keyframes_[report.segment]->positions,
+                                             keyframes_[report.segment + 1]->positions);
+  }
+  const int folded = counter_->count(positions);
+  if (folded >= counter_->dent_threshold()) {
+    dented_.push_back(report.frame);
+    if (folded > most_) {
+      most_ = folded;
+      most_frame_ = report.frame;
+    }
+  }
+  return folded;
+}
+
+std::string FoldWarning::message() const {
+  if (dented_.empty()) return "";
+  const bool one = dented_.size() == 1;
+  return std::string("warning: ") + (one ? "frame " : "frames ") + format_frame_list(dented_) +
+         (one ? " dents: " : " dent: ") + (one ? "" : "up to ") + std::to_string(most_) +
+         " of the " + std::to_string(topology_.wedges.size()) + " interior edges" +
+         (one ? "" : " (frame " + std::to_string(most_frame_) + ")") +
+         " bend the other way than in both keyframes; the shell buckles, as a closed shape "
+         "squashed at constant volume does. A lower --volume (now " +
+         format_number(stiffness_.volume) + ") lets the volume give, a higher --bend (now " +
+         format_number(stiffness_.bend) +
+         ") resists dents; THE ENERGY in man shellmorph says how much";
+}
+
+}  // namespace shellmorph::cli

@@ -1,0 +1,43 @@
+// interpolate's warning for frames that dent: each solved frame's wedges
+// folded against its segment's keyframes (FoldCounter), for the --log line,
+// and after solving one line naming the dented frames.
+#pragma once
+
+#include "animation.h"
+#include "folds.h"
+#include "mesh.h"
+#include "shell.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace shellmorph::cli {
+
+class FoldWarning {
+ public:
+  //! \param keyframes  the animation's keyframes in order, of one
+  //!        connectivity; they must outlive this object
+  //! \param stiffness  the energy's, for the message's advice
+  FoldWarning(const std::vector<const TriangleMesh*>& keyframes, const Stiffness& stiffness);
+
+  //! Counts the folded wedges of solved frame `report.frame` at `positions`
+  //! against the keyframes of `report.segment`, and keeps the frame when it
+  //! dents (FoldCounter::dent_threshold).
+  int add(const FrameReport& report, const std::vector<Vec3>& positions);
+
+  //! "warning: frames 3-21 dent: ...", or "" when no frame dented.
+  std::string message() const;
+
+ private:
+  std::vector<const TriangleMesh*> keyframes_;
+  Stiffness stiffness_;
+  ShellTopology topology_;
+  std::unique_ptr<FoldCounter> counter_;  //!< for segment_
+  int segment_ = -1;
+  std::vector<int> dented_;  //!< frame numbers, in order
+  int most_ = 0, most_frame_ = -1,
+      most_of_ = 0;  //!< the largest count, its frame, of how many wedges
+};
+
+}  // namespace shellmorph::cli

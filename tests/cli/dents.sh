@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# End-to-end: interpolate's warning for frames that dent (interior edges that
+# bend the other way than in both keyframes) and the log's folded_edges, on a
+# 162-vertex ball squashed at constant volume (which buckles at the default
+# --volume) and on shapes that do not dent.
+#
+#   bash dents.sh PATH_TO_shellmorph PROJECT_SOURCE_DIR
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/lib.bash"
+cli_setup "$@"
+
+python3 "$PROJECT/bench/make_sphere.py" 2 "$WORK/ball.obj" "$WORK/squashed.obj" >/dev/null
+
+# The warning's frames and largest count are the log's: frames with at least 4
+# folded edges (0.1 % of 480 is less), the largest of them and its frame.
+check_warning() {  # check_warning LOG STDERR
+  python3 - "$1" "$2" <<'PY'
+import json, re, sys
+frames = [l for l in map(json.loads, open(sys.argv[1])) if l["type"] == "frame"]
+summary = [l for l in map(json.loads, open(sys.argv[1])) if l["type"] == "summary"][0]
+lines = [l for l in open(sys.argv[2]) if " dent" in l]
+assert len(lines) == 1, lines
+m = re.match(r"warning: frames ([0-9, -]+) dent: up to ([0-9]+) of the ([0-9]+) interior edges "
+             r"\(frame ([0-9]+)\) bend the other way than in both keyframes; .*"
+             r"A lower --volume \(now 1000\) lets the volume give, a higher --bend \(now 0.001\)", lines[0])
+assert m, lines[0]
+listed = []
+for part in m.group(1).split(", "):
+    a, _, b = part.partition("-")
+    listed += range(int(a), int(b or a) + 1)
+dented = [f["frame"] for f in frames if f["folded_edges"] >= 4]
+assert listed == dented, (listed, dented)
+most = max(frames, key=lambda f: f["folded_edges"])
+assert int(m.group(2)) == most["folded_edges"] == summary["max_folded_edges"]
+assert int(m.group(4)) == most["frame"] and m.group(3) == "480"
+assert len(dented) >= 10, dented  # most in-between frames of 24
+PY
+}
+
+run_command "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/ball.glb" \
+  --log "$WORK/ball.log"
+check "a ball squashed at constant volume: exit 0, one warning naming the dented frames" \
+  -- test "$RC-$(grep -c '^warning: frames .* dent: ' "$ERR_FILE")" = "0-1"
+cp "$ERR_FILE" "$WORK/ball.err"
+check "  ... its frames, count and frame are the log's (folded_edges >= 4)" \
+  -- check_warning "$WORK/ball.log" "$WORK/ball.err"
+
+expect_success "  ... with --quiet: nothing on stderr" \
+  -- "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/q.glb" -q || true
+
+run_command "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/three.glb" \
+  --frames 3
+check "one in-between frame that dents: 'warning: frame 1 dents: N of the 480 interior edges bend'" \
+  -- grep -E -q '^warning: frame 1 dents: [0-9]+ of the 480 interior edges bend the other way' \
+  "$ERR_FILE"
+
+# Its volume free to give (--volume 1), the same squash stays smooth.
+expect_success "the same with --volume 1: no warning" \
+  -- "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/v1.glb" \
+  --volume 1 --log "$WORK/v1.log" || true
+check "  ... and no edge folds in any frame" \
+  -- grep -q '"max_folded_edges":0,' "$WORK/v1.log"
+
+# A bend does not dent: the sample tube bent by 180 degrees.
+expect_success "the tube bent by 180 degrees: no warning" \
+  -- "$SHELLMORPH" interpolate "$SAMPLES/tube.obj" "$SAMPLES/tube_bent180.obj" \
+  --pins "$SAMPLES/tube_pins.txt" -o "$WORK/tube.glb" --log "$WORK/tube.log" || true
+check "  ... and no edge folds in any frame" \
+  -- grep -q '"max_folded_edges":0,' "$WORK/tube.log"
+
+cli_finish
