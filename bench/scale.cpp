@@ -21,6 +21,7 @@
 // factorization).
 
 #include "animation.h"
+#include "folds.h"
 #include "keyframes.h"
 #include "quality.h"
 
@@ -111,13 +112,16 @@ void print_header() {
       "blend's; nc: frames not converged; sub/fr: subspace steps per frame;\n"
       "# cg/fr: conjugate-gradient iterations per frame, one solve with the factor each (its "
       "single-precision copy until that fails in a solve); ex/fr: steps per frame solved "
-      "directly by the exact factor, once the copy has failed\n");
+      "directly by the exact factor, once the copy has failed;\n"
+      "# dents: frames that dent (0.1 %% of the interior edges, at least 4, bend the other way "
+      "than in both keyframes: the warning of interpolate); fold_%%: the worst frame's such "
+      "edges, %% of all\n");
   std::printf(
       "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s %7s "
-      "%6s\n",
+      "%6s %5s %6s\n",
       "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio", "fact_s",
       "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge", "lin_vol", "nc",
-      "sub/fr", "cg/fr", "ex/fr");
+      "sub/fr", "cg/fr", "ex/fr", "dents", "fold_%");
 }
 
 //! The linear blend of the keyframes at t.
@@ -127,14 +131,19 @@ std::vector<Vec3> blend(const TriangleMesh& a, const TriangleMesh& b, double t) 
   return x;
 }
 
-//! Worst in-between frame of edge-length and volume error, solved and blended.
+//! Worst in-between frame of edge-length and volume error, solved and
+//! blended, and the frames that dent (FoldCounter).
 struct Errors {
   double edge = 0, volume = 0, blend_edge = 0, blend_volume = 0;
+  int dented_frames = 0;
+  double folded = 0;  //!< the worst frame's folded interior edges, a fraction of all
 };
 
 Errors worst_errors(const ShellModel& model, const TriangleMesh& a, const TriangleMesh& b,
                     const Interpolation& result) {
   Errors e;
+  const ShellTopology& topology = model.topology();
+  const FoldCounter folds(topology, a.positions, b.positions);
   for (size_t i = 0; i < result.reports.size(); ++i) {
     const double t = result.reports[i].t;
     const ShellQuantities targets = model.targets({t});
@@ -144,6 +153,10 @@ Errors worst_errors(const ShellModel& model, const TriangleMesh& a, const Triang
     e.volume = std::max(e.volume, q.volume_error);
     e.blend_edge = std::max(e.blend_edge, l.edge_length_error);
     e.blend_volume = std::max(e.blend_volume, l.volume_error);
+    const int folded = folds.count(result.frames[i + 1]);
+    if (folded >= folds.dent_threshold()) ++e.dented_frames;
+    if (!topology.wedges.empty())
+      e.folded = std::max(e.folded, folded / static_cast<double>(topology.wedges.size()));
   }
   return e;
 }
@@ -217,12 +230,12 @@ int run(const Arguments& a) {
                                  : std::to_string(a.frames);
   std::printf(
       "%-14s %7d %5s %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
-      "%8.4f %8.3f %8.3f %3d %6.2f %7.1f %6.2f\n",
+      "%8.4f %8.3f %8.3f %3d %6.2f %7.1f %6.2f %5d %6.2f\n",
       a.name.c_str(), source.mesh.vertex_count(), frames.c_str(), a.solver.c_str(), iterations / n,
       factorizations / n, per_frame, per_factorization,
       per_factorization > 0 ? per_frame / per_factorization : 0.0, fact_s / n, cg_s / n, eval_s / n,
       total - seconds, rss, 100 * e.edge, 100 * e.volume, 100 * e.blend_edge, 100 * e.blend_volume,
-      not_converged, subspace / n, cg / n, exact / n);
+      not_converged, subspace / n, cg / n, exact / n, e.dented_frames, 100 * e.folded);
   std::fflush(stdout);
   return 0;
 }

@@ -5,9 +5,11 @@
 # SPARSE_NORMAL_CHOLESKY up to 3k vertices, where its dense volume row still
 # fits), then the speedups and the machine it ran on.
 #
-#   bench/scale.sh [small|large|all]   small: the rows up to 10k vertices (default)
-#                                      large: the 26k armadillo and the 100k tube
-#                                      all: both
+#   bench/scale.sh [small|large|all|long]   small: the rows up to 10k vertices (default)
+#                                           large: the 26k armadillo and the 100k tube
+#                                           all: both
+#                                           long: the 10k rows at 48 and 120 frames,
+#                                                 shellmorph only (no Ceres baselines)
 #
 # Each run is stopped after LIMIT seconds (default 900) and then noted with
 # the lower bound on its seconds per frame, not tabulated.
@@ -27,7 +29,7 @@ build=${BUILD:-$root/build}
 bench="$build/bench/bench_scale"
 tool="$build/shellmorph"
 rows=${1:-small}
-case "$rows" in small | large | all) ;; *) echo "usage: bench/scale.sh [small|large|all]" >&2; exit 2 ;; esac
+case "$rows" in small | large | all | long) ;; *) echo "usage: bench/scale.sh [small|large|all|long]" >&2; exit 2 ;; esac
 for exe in "$bench" "$tool"; do
   [ -x "$exe" ] || { echo "scale.sh: $exe not built (cmake --build $build --target shellmorph bench_scale)" >&2; exit 1; }
 done
@@ -124,9 +126,41 @@ speedup() {  # speedup NAME SOLVER
   fi
 }
 
+# The messages the runs printed and the machine the table ran on.
+footer() {
+  if [ -s "$work/stderr" ]; then
+    echo
+    echo "messages:"
+    sort "$work/stderr" | uniq -c | sort -rn | head -40
+  fi
+
+  echo
+  blas=$(ldd "$bench" | awk '/blas|atlas|lapack/ {print $3}' | xargs -r readlink -f | paste -sd ' ')
+  alternative=$(update-alternatives --query libblas.so.3-x86_64-linux-gnu 2>/dev/null | awk '/^Value:/ {print $2}')
+  echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(free -g | awk '/Mem:/ {print $2}') GiB;" \
+    "OPENBLAS_NUM_THREADS=$OPENBLAS_NUM_THREADS; libblas.so.3 alternative: ${alternative:-?}; bench_scale loads: ${blas:-?}"
+}
+
 names=()
 note "bench/scale.sh $rows, $(date -u '+%Y-%m-%d %H:%M UTC'), load: $(uptime | sed 's/.*load average: //')"
 "$bench" --header
+if [ "$rows" = long ]; then
+  # Production lengths: how a shape's per-frame cost changes as its frames get
+  # closer (a buckling shell pays partly per buckling, not per frame). Each
+  # row runs at 48 and 120 frames instead of its own count, shellmorph only.
+  row() {
+    local name=$1 source=$3 target=$4 pins=$5 frames
+    shift 6
+    for frames in 48 120; do run "$name-f$frames" shellmorph "$source" "$target" "$pins" "$frames" "$@"; done
+  }
+  tube tube10k 160 64 0
+  python3 "$here/make_sphere.py" 5 "$work/sphere-0.obj" "$work/sphere-1.obj"
+  row sphere10k 10242 "$work/sphere-0.obj" "$work/sphere-1.obj" "" 0
+  if cgal_archive; then cgal camel --twist 90 0; fi
+  note "load at the end: $(uptime | sed 's/.*load average: //')"
+  footer
+  exit 0
+fi
 if [ "$rows" != large ]; then
   tube tube1k 50 20 24
   tube tube10k 160 64 24
@@ -172,14 +206,4 @@ for name in "${names[@]}"; do
   printf "%-20s %10s %14s\n" "$name" "$(speedup "$name" ceres-cgnr)" "$(speedup "$name" ceres-cholesky)"
 done
 
-if [ -s "$work/stderr" ]; then
-  echo
-  echo "messages:"
-  sort "$work/stderr" | uniq -c | sort -rn | head -40
-fi
-
-echo
-blas=$(ldd "$bench" | awk '/blas|atlas|lapack/ {print $3}' | xargs -r readlink -f | paste -sd ' ')
-alternative=$(update-alternatives --query libblas.so.3-x86_64-linux-gnu 2>/dev/null | awk '/^Value:/ {print $2}')
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(free -g | awk '/Mem:/ {print $2}') GiB;" \
-  "OPENBLAS_NUM_THREADS=$OPENBLAS_NUM_THREADS; libblas.so.3 alternative: ${alternative:-?}; bench_scale loads: ${blas:-?}"
+footer
