@@ -138,9 +138,8 @@ TEST(Folds, DentThresholdIsATenthOfAPercentAndAtLeastFour) {
   const ShellTopology small_topology = build_topology(small);
   const ShellTopology large_topology = build_topology(large);
   EXPECT_EQ(FoldCounter(small_topology, small.positions, small.positions).dent_threshold(), 4);
-  const int wedges = static_cast<int>(large_topology.wedges.size());  // 28,806
-  EXPECT_EQ(FoldCounter(large_topology, large.positions, large.positions).dent_threshold(),
-            (wedges + 999) / 1000);
+  ASSERT_EQ(large_topology.wedges.size(), 28800u);  // 0.1 %: 28.8, rounded up
+  EXPECT_EQ(FoldCounter(large_topology, large.positions, large.positions).dent_threshold(), 29);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@ python3 "$PROJECT/bench/make_sphere.py" 2 "$WORK/ball.obj" "$WORK/squashed.obj" 
 
 # The warning's frames and largest count are the log's: frames with at least 4
 # folded edges (0.1 % of 480 is less), the largest of them and its frame.
-check_warning() {  # check_warning LOG STDERR
+check_warning() {  # check_warning LOG STDERR: at least 10 dented frames, in every segment
   python3 - "$1" "$2" <<'PY'
 import json, re, sys
 frames = [l for l in map(json.loads, open(sys.argv[1])) if l["type"] == "frame"]
@@ -33,7 +33,9 @@ assert listed == dented, (listed, dented)
 most = max(frames, key=lambda f: f["folded_edges"])
 assert int(m.group(2)) == most["folded_edges"] == summary["max_folded_edges"]
 assert int(m.group(4)) == most["frame"] and m.group(3) == "480"
-assert len(dented) >= 10, dented  # most in-between frames of 24
+assert len(dented) >= 10, dented  # most in-between frames
+segments = {f["segment"] for f in frames}
+assert segments == {f["segment"] for f in frames if f["frame"] in dented}, segments
 PY
 }
 
@@ -47,6 +49,13 @@ check "  ... its frames, count and frame are the log's (folded_edges >= 4)" \
 
 expect_success "  ... with --quiet: nothing on stderr" \
   -- "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/q.glb" -q || true
+
+# Squashed and back, two segments: each measured against its own keyframes.
+run_command "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" "$WORK/ball.obj" \
+  -o "$WORK/back.glb" --frames 12 --log "$WORK/back.log"
+cp "$ERR_FILE" "$WORK/back.err"
+check "squashed and back (3 keyframes): the warning's frames are the log's, in both segments" \
+  -- check_warning "$WORK/back.log" "$WORK/back.err"
 
 run_command "$SHELLMORPH" interpolate "$WORK/ball.obj" "$WORK/squashed.obj" -o "$WORK/three.glb" \
   --frames 3
