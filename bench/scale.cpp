@@ -143,7 +143,7 @@ Errors worst_errors(const ShellModel& model, const TriangleMesh& a, const Triang
                     const Interpolation& result) {
   Errors e;
   const ShellTopology& topology = model.topology();
-  const FoldCounter folds(topology, a.positions, b.positions);
+  const FoldCounter folds(topology, {&a.positions, &b.positions});
   for (size_t i = 0; i < result.reports.size(); ++i) {
     const double t = result.reports[i].t;
     const ShellQuantities targets = model.targets({t});

@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "deformation.h"
 #include "errors.h"
+#include "fold_warning.h"
 #include "frame_export.h"
 #include "gltf_writer.h"
 #include "keyframes.h"
@@ -177,6 +178,9 @@ int run_deform(const std::vector<std::string>& args) {
     if (!crossing.empty())
       std::fprintf(stderr,
                    "warning: the deformed surface self-intersects (it passes through itself)\n");
+    const std::string dents =
+        deformation_dent_warning(rest.mesh, meshes, d.frames.back(), s.deformation.stiffness);
+    if (!dents.empty()) std::fprintf(stderr, "%s\n", dents.c_str());
   }
 
   if (s.deformation.steps > 1) {

@@ -12,8 +12,10 @@ FoldWarning::FoldWarning(const std::vector<const TriangleMesh*>& keyframes,
 int FoldWarning::add(const FrameReport& report, const std::vector<Vec3>& positions) {
   if (!counter_ || segment_ != report.segment) {
     segment_ = report.segment;
-    counter_ = std::make_unique<FoldCounter>(topology_, keyframes_[report.segment]->positions,
-                                             keyframes_[report.segment + 1]->positions);
+    counter_ = std::make_unique<FoldCounter>(
+        topology_,
+        std::vector<const std::vector<Vec3>*>{&keyframes_[report.segment]->positions,
+                                              &keyframes_[report.segment + 1]->positions});
   }
   const int folded = counter_->count(positions);
   if (folded >= counter_->dent_threshold()) {
@@ -33,11 +35,30 @@ std::string FoldWarning::message() const {
          (one ? " dents: " : " dent: ") + (one ? "" : "up to ") + std::to_string(most_) +
          " of the " + std::to_string(topology_.wedges.size()) + " interior edges" +
          (one ? "" : " (frame " + std::to_string(most_frame_) + ")") +
-         " bend the other way than in both keyframes; the shell buckles, as a closed shape "
-         "squashed at constant volume does. A lower --volume (now " +
-         format_number(stiffness_.volume) + ") lets the volume give, a higher --bend (now " +
-         format_number(stiffness_.bend) +
+         " bend the other way than in both keyframes; " + dent_advice(stiffness_);
+}
+
+std::string dent_advice(const Stiffness& stiffness) {
+  return "the shell buckles, as a closed shape squashed at constant volume does. A lower "
+         "--volume (now " +
+         format_number(stiffness.volume) + ") lets the volume give, a higher --bend (now " +
+         format_number(stiffness.bend) +
          ") resists dents; THE ENERGY in man shellmorph says how much";
+}
+
+std::string deformation_dent_warning(const TriangleMesh& rest,
+                                     const std::vector<const TriangleMesh*>& examples,
+                                     const std::vector<Vec3>& result, const Stiffness& stiffness) {
+  const ShellTopology topology = build_topology(rest);
+  std::vector<const std::vector<Vec3>*> shapes = {&rest.positions};
+  for (const TriangleMesh* example : examples) shapes.push_back(&example->positions);
+  const FoldCounter folds(topology, shapes);
+  const int folded = folds.count(result);
+  if (folded < folds.dent_threshold()) return "";
+  return "warning: the deformed surface dents: " + std::to_string(folded) + " of the " +
+         std::to_string(topology.wedges.size()) +
+         " interior edges bend the other way than in the rest shape and every example; " +
+         dent_advice(stiffness);
 }
 
 }  // namespace shellmorph::cli

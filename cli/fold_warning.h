@@ -1,6 +1,7 @@
-// interpolate's warning for frames that dent: each solved frame's wedges
-// folded against its segment's keyframes (FoldCounter), for the --log line,
-// and after solving one line naming the dented frames.
+// The warnings for shapes that dent (FoldCounter): interpolate's, each solved
+// frame's wedges folded against its segment's keyframes, for the --log line,
+// and after solving one line naming the dented frames; deform's, for its
+// result against the rest shape and the examples.
 #pragma once
 
 #include "animation.h"
@@ -13,6 +14,16 @@
 #include <vector>
 
 namespace shellmorph::cli {
+
+//! What the dent warnings advise: "the shell buckles, ... A lower --volume
+//! (now N) lets the volume give, a higher --bend (now M) resists dents; ...".
+std::string dent_advice(const Stiffness& stiffness);
+
+//! deform's warning for its result, or "" when it does not dent: `result`'s
+//! wedges folded against `rest` and every example (FoldCounter).
+std::string deformation_dent_warning(const TriangleMesh& rest,
+                                     const std::vector<const TriangleMesh*>& examples,
+                                     const std::vector<Vec3>& result, const Stiffness& stiffness);
 
 class FoldWarning {
  public:

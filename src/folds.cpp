@@ -26,29 +26,31 @@ signed char bend_sign(double angle, double threshold) {
 
 }  // namespace
 
-FoldCounter::FoldCounter(const ShellTopology& topology, const std::vector<Vec3>& from,
-                         const std::vector<Vec3>& to)
+FoldCounter::FoldCounter(const ShellTopology& topology,
+                         const std::vector<const std::vector<Vec3>*>& shapes)
     : topology_(topology) {
   const size_t wedges = topology.wedges.size();
-  std::vector<double> a(wedges), b(wedges), larger;
-  larger.reserve(wedges);
+  // angles[s * wedges + w]: wedge w in shape s.
+  std::vector<double> angles(shapes.size() * wedges), largest;
+  largest.reserve(wedges);
   for (size_t w = 0; w < wedges; ++w) {
-    a[w] = wedge_angle(topology.wedges[w], from);
-    b[w] = wedge_angle(topology.wedges[w], to);
-    const double m = std::max(std::abs(a[w]), std::abs(b[w]));
-    if (m > kFlat) larger.push_back(m);
+    double m = 0;
+    for (size_t s = 0; s < shapes.size(); ++s) {
+      angles[s * wedges + w] = wedge_angle(topology.wedges[w], *shapes[s]);
+      m = std::max(m, std::abs(angles[s * wedges + w]));
+    }
+    if (m > kFlat) largest.push_back(m);
   }
-  if (larger.empty()) {
-    bend_.assign(wedges, 0);  // flat everywhere: nothing can fold against it
-    return;
-  }
-  const auto middle = larger.begin() + static_cast<std::ptrdiff_t>(larger.size() / 2);
-  std::nth_element(larger.begin(), middle, larger.end());
+  bend_.assign(wedges, 0);
+  if (largest.empty() || shapes.empty()) return;  // flat everywhere: nothing can fold
+  const auto middle = largest.begin() + static_cast<std::ptrdiff_t>(largest.size() / 2);
+  std::nth_element(largest.begin(), middle, largest.end());
   threshold_ = std::max(0.5 * *middle, kFlat);
-  bend_.resize(wedges);
   for (size_t w = 0; w < wedges; ++w) {
-    const signed char s = bend_sign(a[w], threshold_);
-    bend_[w] = s == bend_sign(b[w], threshold_) ? s : 0;
+    signed char sign = bend_sign(angles[w], threshold_);
+    for (size_t s = 1; s < shapes.size() && sign != 0; ++s)
+      if (bend_sign(angles[s * wedges + w], threshold_) != sign) sign = 0;
+    bend_[w] = sign;
   }
 }
 

@@ -11,21 +11,23 @@
 
 namespace shellmorph {
 
-//! Counts the wedges of a frame that fold against a pair of keyframes. A
-//! wedge counts when both keyframes bend it the same way by more than the
-//! angle threshold and the frame bends it the other way by more than that
-//! too, every angle below 90 degrees (so an angle that passes through 180
-//! degrees is not a fold). The threshold is half the median, over the wedges
-//! not flat in both keyframes, of the larger of their two angles: it follows
-//! the mesh's resolution (a finer sphere's wedges bend less).
+//! Counts the wedges of a frame that fold against its reference shapes (the
+//! two keyframes of an interpolation, or a deformation's rest shape and
+//! examples). A wedge counts when every reference shape bends it the same
+//! way by more than the angle threshold and the frame bends it the other way
+//! by more than that too, every angle below 90 degrees (so an angle that
+//! passes through 180 degrees is not a fold). The threshold is half the
+//! median, over the wedges not flat in every shape, of the largest of their
+//! angles: it follows the mesh's resolution (a finer sphere's wedges bend
+//! less).
 class FoldCounter {
  public:
-  //! \param topology  the keyframes' shell; must outlive the counter
-  //! \param from, to  the two keyframes' positions, topology's vertices
-  FoldCounter(const ShellTopology& topology, const std::vector<Vec3>& from,
-              const std::vector<Vec3>& to);
+  //! \param topology  the shapes' shell; must outlive the counter
+  //! \param shapes  the reference shapes' positions, topology's vertices;
+  //!        at least one
+  FoldCounter(const ShellTopology& topology, const std::vector<const std::vector<Vec3>*>& shapes);
 
-  //! The wedges of `positions` folded against both keyframes.
+  //! The wedges of `positions` folded against every reference shape.
   int count(const std::vector<Vec3>& positions) const;
 
   //! The fewest folded wedges that make a frame dented: 0.1 % of the
@@ -37,8 +39,8 @@ class FoldCounter {
 
  private:
   const ShellTopology& topology_;
-  //! Per wedge: +1 or -1 when both keyframes bend it that way beyond the
-  //! threshold, else 0.
+  //! Per wedge: +1 or -1 when every reference shape bends it that way beyond
+  //! the threshold, else 0.
   std::vector<signed char> bend_;
   double threshold_ = 0;
 };

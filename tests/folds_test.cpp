@@ -51,7 +51,7 @@ TEST(Folds, KeyframesAndTheirBlendsHaveNone) {
   const ShellTopology topology = build_topology(mesh);
   std::vector<Vec3> squashed = mesh.positions;
   for (Vec3& p : squashed) p = Vec3(1.3 * p.x(), 1.3 * p.y(), 0.6 * p.z());
-  const FoldCounter folds(topology, mesh.positions, squashed);
+  const FoldCounter folds(topology, {&mesh.positions, &squashed});
   EXPECT_GT(folds.angle_threshold(), 0);
   EXPECT_EQ(folds.count(mesh.positions), 0);
   EXPECT_EQ(folds.count(squashed), 0);
@@ -63,7 +63,7 @@ TEST(Folds, KeyframesAndTheirBlendsHaveNone) {
 TEST(Folds, ADentFoldsTheCapsWedges) {
   const TriangleMesh mesh = ball(6);
   const ShellTopology topology = build_topology(mesh);
-  const FoldCounter folds(topology, mesh.positions, mesh.positions);
+  const FoldCounter folds(topology, {&mesh.positions, &mesh.positions});
   const std::vector<Vec3> dent = dented(mesh);
   const Cap cap(topology, mesh.positions, folds.angle_threshold());
   ASSERT_GT(cap.inside, 40);  // 56 of the cap's 88 (the grid's diagonals bend less)
@@ -87,7 +87,8 @@ TEST(Folds, OnlyABendTheOtherWayBeyondTheThresholdCounts) {
   mesh.triangles = {{0, 1, 2}, {1, 0, 3}};
   const ShellTopology topology = build_topology(mesh);
   ASSERT_EQ(topology.wedges.size(), 1u);
-  const FoldCounter folds(topology, hinge(0.4), hinge(0.6));
+  const std::vector<Vec3> a = hinge(0.4), b = hinge(0.6);
+  const FoldCounter folds(topology, {&a, &b});
   EXPECT_NEAR(folds.angle_threshold(), 0.3, 1e-12);  // half the median of the larger, 0.6
   EXPECT_EQ(folds.count(hinge(0.5)), 0);
   EXPECT_EQ(folds.count(hinge(1.2)), 0);   // further the same way
@@ -98,6 +99,19 @@ TEST(Folds, OnlyABendTheOtherWayBeyondTheThresholdCounts) {
   EXPECT_EQ(folds.count(hinge(-1.6)), 0);
 }
 
+TEST(Folds, EveryReferenceShapeMustBendTheWedgeTheSameWay) {
+  // A deformation's rest shape and examples: one bending the other way
+  // leaves the wedge out.
+  TriangleMesh mesh;
+  mesh.positions = hinge(0.4);
+  mesh.triangles = {{0, 1, 2}, {1, 0, 3}};
+  const ShellTopology topology = build_topology(mesh);
+  const std::vector<Vec3> a = hinge(0.4), b = hinge(0.6), c = hinge(0.5), other = hinge(-0.5);
+  EXPECT_EQ(FoldCounter(topology, {&a, &b, &c}).count(hinge(-0.4)), 1);
+  EXPECT_EQ(FoldCounter(topology, {&a, &b, &other}).count(hinge(-0.4)), 0);
+  EXPECT_EQ(FoldCounter(topology, {&a}).count(hinge(-0.4)), 1);
+}
+
 TEST(Folds, DoNotDependOnSizeOrPlacement) {
   const TriangleMesh mesh = ball(6);
   const ShellTopology topology = build_topology(mesh);
@@ -105,8 +119,8 @@ TEST(Folds, DoNotDependOnSizeOrPlacement) {
   std::vector<Vec3> big = mesh.positions, big_dent = dent;
   for (Vec3& p : big) p = 40.0 * p + Vec3(3, -2, 7);
   for (Vec3& p : big_dent) p = 40.0 * p + Vec3(3, -2, 7);
-  const FoldCounter small(topology, mesh.positions, mesh.positions);
-  const FoldCounter large(topology, big, big);
+  const FoldCounter small(topology, {&mesh.positions, &mesh.positions});
+  const FoldCounter large(topology, {&big, &big});
   EXPECT_NEAR(small.angle_threshold(), large.angle_threshold(), 1e-12);
   EXPECT_EQ(large.count(big_dent), small.count(dent));
 }
@@ -116,7 +130,7 @@ TEST(Folds, AWedgeTheKeyframesDisagreeOnIsNotCounted) {
   const TriangleMesh mesh = ball(6);
   const ShellTopology topology = build_topology(mesh);
   const std::vector<Vec3> dent = dented(mesh);
-  const FoldCounter folds(topology, mesh.positions, dent);
+  const FoldCounter folds(topology, {&mesh.positions, &dent});
   EXPECT_EQ(folds.count(dent), 0);
   EXPECT_EQ(folds.count(mesh.positions), 0);
 }
@@ -126,7 +140,7 @@ TEST(Folds, FlatFacesAndRightAnglesNeverFold) {
   // neither counts, whatever the frame does.
   const TriangleMesh box = grid_box(3);
   const ShellTopology topology = build_topology(box);
-  const FoldCounter folds(topology, box.positions, box.positions);
+  const FoldCounter folds(topology, {&box.positions, &box.positions});
   std::vector<Vec3> pushed = box.positions;
   for (Vec3& p : pushed)
     if (p.z() == 1.0 && p.x() > 0 && p.x() < 1 && p.y() > 0 && p.y() < 1) p.z() = 0.8;
@@ -137,9 +151,9 @@ TEST(Folds, DentThresholdIsATenthOfAPercentAndAtLeastFour) {
   const TriangleMesh small = ball(2), large = ball(40);
   const ShellTopology small_topology = build_topology(small);
   const ShellTopology large_topology = build_topology(large);
-  EXPECT_EQ(FoldCounter(small_topology, small.positions, small.positions).dent_threshold(), 4);
+  EXPECT_EQ(FoldCounter(small_topology, {&small.positions}).dent_threshold(), 4);
   ASSERT_EQ(large_topology.wedges.size(), 28800u);  // 0.1 %: 28.8, rounded up
-  EXPECT_EQ(FoldCounter(large_topology, large.positions, large.positions).dent_threshold(), 29);
+  EXPECT_EQ(FoldCounter(large_topology, {&large.positions}).dent_threshold(), 29);
 }
 
 }  // namespace

@@ -77,4 +77,25 @@ expect_success "the tube bent by 180 degrees: no warning" \
 check "  ... and no edge folds in any frame" \
   -- grep -q '"max_folded_edges":0,' "$WORK/tube.log"
 
+# deform: the ball's poles held where the linear blend has them at half the
+# squash, the example weight fixed at 0.5, dents like that frame; with the
+# weight free, the shape follows the example and does not.
+python3 - "$WORK/ball.obj" "$WORK/squashed.obj" "$WORK/poles.txt" <<'PY'
+import sys
+a = [list(map(float, l.split()[1:4])) for l in open(sys.argv[1]) if l.startswith("v ")]
+b = [list(map(float, l.split()[1:4])) for l in open(sys.argv[2]) if l.startswith("v ")]
+poles = (max(range(len(a)), key=lambda i: a[i][2]), min(range(len(a)), key=lambda i: a[i][2]))
+with open(sys.argv[3], "w") as out:
+    for i in poles:
+        out.write("%d %.9g %.9g %.9g\n" % (i, *[(p + q) / 2 for p, q in zip(a[i], b[i])]))
+PY
+run_command "$SHELLMORPH" deform "$WORK/ball.obj" --example "$WORK/squashed.obj" \
+  --handles "$WORK/poles.txt" --alpha 0.5 -o "$WORK/half.obj"
+check "deform --alpha 0.5, poles held halfway: exit 0" -- test "$RC" = 0
+check "  ... and 'warning: the deformed surface dents: N of the 480 interior edges bend'" \
+  -- grep -E -q '^warning: the deformed surface dents: [0-9]+ of the 480 interior edges bend the other way than in the rest shape and every example; the shell buckles' "$ERR_FILE"
+expect_success "deform with the weight free: no warning" \
+  -- "$SHELLMORPH" deform "$WORK/ball.obj" --example "$WORK/squashed.obj" \
+  --handles "$WORK/poles.txt" -o "$WORK/free.obj" || true
+
 cli_finish
