@@ -1,8 +1,9 @@
-// Dents and wrinkles in solved frames: interior edges that bend the other way
-// than in both keyframes. A shell whose interpolated edge lengths enclose more
-// than its interpolated volume (a closed shape squashed at constant volume)
-// buckles, and its in-between frames dent (the README, "Squash at constant
-// volume"); this is how the tool notices and says so.
+// Dents and wrinkles in solved shapes: interior edges that bend the other way
+// than in both keyframes (or in a deformation's rest shape and every
+// example). A shell whose interpolated edge lengths enclose more than its
+// interpolated volume (a closed shape squashed at constant volume) buckles,
+// and its in-between frames dent (the README, "Squash at constant volume");
+// this is how the tool notices and says so.
 #pragma once
 
 #include "shell.h"
