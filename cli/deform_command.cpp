@@ -127,6 +127,23 @@ std::string number_list(const std::vector<double>& values) {
   return text + "]";
 }
 
+// "warning: the deformed surface self-intersects ...", or with --steps the
+// steps that do; frames[0], the rest shape, is not checked.
+void report_crossings(const TriangleMesh& rest, const std::vector<std::vector<Vec3>>& frames) {
+  const std::vector<std::vector<Vec3>> steps(frames.begin() + 1, frames.end());
+  std::vector<int> crossing = self_intersecting_frames(rest, steps);
+  if (crossing.empty()) return;
+  if (steps.size() == 1) {
+    std::fprintf(stderr,
+                 "warning: the deformed surface self-intersects (it passes through itself)\n");
+    return;
+  }
+  for (int& step : crossing) ++step;
+  std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
+               crossing.size() == 1 ? "step" : "steps", format_frame_list(crossing).c_str(),
+               crossing.size() == 1 ? "self-intersects" : "self-intersect");
+}
+
 }  // namespace
 
 int run_deform(const std::vector<std::string>& args) {
@@ -174,12 +191,9 @@ int run_deform(const std::vector<std::string>& args) {
                    "warning: the solve did not converge (%s); more --max-iterations or "
                    "--steps may help\n",
                    d.steps.back().solve.reason.c_str());
-    const std::vector<int> crossing = self_intersecting_frames(rest.mesh, {d.frames.back()});
-    if (!crossing.empty())
-      std::fprintf(stderr,
-                   "warning: the deformed surface self-intersects (it passes through itself)\n");
+    report_crossings(rest.mesh, d.frames);
     const std::string dents =
-        deformation_dent_warning(rest.mesh, meshes, d.frames.back(), s.deformation.stiffness);
+        deformation_dent_warning(rest.mesh, meshes, d.frames, s.deformation.stiffness);
     if (!dents.empty()) std::fprintf(stderr, "%s\n", dents.c_str());
   }
 

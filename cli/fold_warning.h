@@ -15,15 +15,20 @@
 
 namespace shellmorph::cli {
 
-//! What the dent warnings advise: "the shell buckles, ... A lower --volume
-//! (now N) lets the volume give, a higher --bend (now M) resists dents; ...".
-std::string dent_advice(const Stiffness& stiffness);
+//! What the dent warnings advise: for a shell with a volume term (a closed
+//! component and --volume above 0) "the shell buckles, ... A lower --volume
+//! (now N) lets the volume give, a higher --bend (now M) resists dents; ...",
+//! without one only the --bend advice.
+std::string dent_advice(const Stiffness& stiffness, const ShellTopology& topology);
 
-//! deform's warning for its result, or "" when it does not dent: `result`'s
-//! wedges folded against `rest` and every example (FoldCounter).
+//! deform's warning for its steps, or "" when none dents: the wedges of
+//! `frames[1..]` (frames[0] is the rest shape, as Deformation::frames)
+//! folded against `rest` and every example (FoldCounter). One step: "the
+//! deformed surface dents: ..."; more: "steps 3-8 dent: up to ...".
 std::string deformation_dent_warning(const TriangleMesh& rest,
                                      const std::vector<const TriangleMesh*>& examples,
-                                     const std::vector<Vec3>& result, const Stiffness& stiffness);
+                                     const std::vector<std::vector<Vec3>>& frames,
+                                     const Stiffness& stiffness);
 
 class FoldWarning {
  public:

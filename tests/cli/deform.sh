@@ -129,6 +129,89 @@ gltf = json.loads(data[20:20 + length])
 targets = gltf["meshes"][0]["primitives"][0]["targets"]
 sys.exit(0 if len(targets) == 4 else "%d targets" % len(targets))' "$WORK/drag.glb"
 
+# Self-intersections: the tube's free end dragged back to its middle, beside
+# the wall, the bend example's weight free: the warning names the steps whose
+# shape `shellmorph check` finds self-intersecting (each step read back from
+# the animation), and one step is "the deformed surface".
+python3 - "$TUBE" "$FREE_END" "$WORK/tube_back.txt" <<'PY'
+import sys
+points = [list(map(float, l.split()[1:4])) for l in open(sys.argv[1]) if l.startswith("v ")]
+free = [int(v) for v in sys.argv[2].split()]
+axis = max(range(3), key=lambda d: max(p[d] for p in points) - min(p[d] for p in points))
+side = (axis + 1) % 3
+with open(sys.argv[3], "w") as f:
+    for v in free:
+        p = list(points[v])
+        p[axis] /= 4  # a quarter of the way from the pinned end
+        p[side] += 0.5  # its centre on the wall
+        f.write("%d %.9g %.9g %.9g\n" % (v, *p))
+PY
+run_command "$SHELLMORPH" deform "$TUBE" --example "$BENT" --pins "$SAMPLES/tube_pins.txt" \
+  --handles "$WORK/tube_back.txt" --steps 4 -o "$WORK/back.glb"
+check "the free end dragged into the tube's middle in 4 steps: exit 0" -- test "$RC" = 0
+crossing_warning=$(grep 'self-intersect' "$ERR_FILE" || true)
+python3 - "$WORK/back.glb" "$WORK/back_step" <<'PY'
+import json, struct, sys
+data = open(sys.argv[1], "rb").read()
+length = struct.unpack_from("<I", data, 12)[0]
+gltf = json.loads(data[20:20 + length])
+binary = data[20 + length + 8:]
+def view(index, offset, count, fmt):
+    v = gltf["bufferViews"][index]
+    return struct.unpack_from("<%d%s" % (count, fmt), binary, v.get("byteOffset", 0) + offset)
+def read(i):
+    a = gltf["accessors"][i]
+    width = {"SCALAR": 1, "VEC3": 3}[a["type"]]
+    fmt = {5126: "f", 5125: "I", 5123: "H", 5121: "B"}[a["componentType"]]
+    n = a["count"] * width
+    values = list(view(a["bufferView"], a.get("byteOffset", 0), n, fmt)) if "bufferView" in a else [0.0] * n
+    if "sparse" in a:
+        s = a["sparse"]
+        ifmt = {5125: "I", 5123: "H", 5121: "B"}[s["indices"]["componentType"]]
+        idx = view(s["indices"]["bufferView"], s["indices"].get("byteOffset", 0), s["count"], ifmt)
+        val = view(s["values"]["bufferView"], s["values"].get("byteOffset", 0), s["count"] * 3, "f")
+        for k, j in enumerate(idx):
+            values[3 * j:3 * j + 3] = val[3 * k:3 * k + 3]
+    return values
+primitive = gltf["meshes"][0]["primitives"][0]
+base = read(primitive["attributes"]["POSITION"])
+faces = read(primitive["indices"])
+for step, target in enumerate(primitive["targets"], 1):
+    delta = read(target["POSITION"])
+    with open("%s%d.obj" % (sys.argv[2], step), "w") as out:
+        for j in range(0, len(base), 3):
+            out.write("v %.9g %.9g %.9g\n" % tuple(base[j + d] + delta[j + d] for d in range(3)))
+        for j in range(0, len(faces), 3):
+            out.write("f %d %d %d\n" % tuple(faces[j + d] + 1 for d in range(3)))
+PY
+checked=""
+for step in 1 2 3 4; do
+  if "$SHELLMORPH" check "$WORK/back_step$step.obj" 2>&1 | grep -q 'self-intersections: [0-9]'; then
+    checked="$checked $step"
+  fi
+done
+check "  ... check finds self-intersecting steps ($checked)" -- test -n "$checked"
+check "  ... and the warning names them: 'warning: steps 1-4 self-intersect' or as many" -- python3 - "$checked" "$crossing_warning" <<'PY'
+import re, sys
+steps = [int(s) for s in sys.argv[1].split()]
+runs = []
+for s in steps:
+    if runs and runs[-1][1] == s - 1:
+        runs[-1][1] = s
+    else:
+        runs.append([s, s])
+listed = ", ".join("%d" % a if a == b else "%d-%d" % (a, b) for a, b in runs)
+one = len(steps) == 1
+want = "warning: %s %s %s (the surface passes through itself)" % (
+    "step" if one else "steps", listed, "self-intersects" if one else "self-intersect")
+sys.exit(0 if sys.argv[2] == want else "%r, expected %r" % (sys.argv[2], want))
+PY
+run_command "$SHELLMORPH" deform "$TUBE" --example "$BENT" --pins "$SAMPLES/tube_pins.txt" \
+  --handles "$WORK/tube_back.txt" -o "$WORK/back.obj"
+check "  ... in one step: 'warning: the deformed surface self-intersects' (check agrees)" -- \
+  sh -c "grep -q '^warning: the deformed surface self-intersects (it passes through itself)\$' '$ERR_FILE' &&
+    '$SHELLMORPH' check '$WORK/back.obj' 2>&1 | grep -q 'self-intersections: [0-9]'"
+
 # Bad input: the documented exit code, a message naming file and element,
 # and an existing output untouched.
 make_sentinel "$WORK/keep.obj"

@@ -11,23 +11,42 @@ cli_setup "$@"
 
 python3 "$PROJECT/bench/make_sphere.py" 2 "$WORK/ball.obj" "$WORK/squashed.obj" >/dev/null
 
+# The warnings' checks: their one line and the numbers it lists.
+cat >"$WORK/dent_lines.py" <<'PY'
+import re
+
+
+def one_line(path, pattern):
+    """The match of `pattern` on the one line of `path` that says " dent"."""
+    lines = [l for l in open(path) if " dent" in l]
+    assert len(lines) == 1, lines
+    m = re.match(pattern, lines[0])
+    assert m, lines[0]
+    return m
+
+
+def numbers(listed):
+    """[3, 4, 5, 7] from "3-5, 7"."""
+    out = []
+    for part in listed.split(", "):
+        a, _, b = part.partition("-")
+        out += range(int(a), int(b or a) + 1)
+    return out
+PY
+export PYTHONPATH="$WORK"
+
 # The warning's frames and largest count are the log's: frames with at least 4
 # folded edges (0.1 % of 480 is less), the largest of them and its frame.
 check_warning() {  # check_warning LOG STDERR: at least 10 dented frames, in every segment
   python3 - "$1" "$2" <<'PY'
-import json, re, sys
+import json, sys
+from dent_lines import numbers, one_line
 frames = [l for l in map(json.loads, open(sys.argv[1])) if l["type"] == "frame"]
 summary = [l for l in map(json.loads, open(sys.argv[1])) if l["type"] == "summary"][0]
-lines = [l for l in open(sys.argv[2]) if " dent" in l]
-assert len(lines) == 1, lines
-m = re.match(r"warning: frames ([0-9, -]+) dent: up to ([0-9]+) of the ([0-9]+) interior edges "
+m = one_line(sys.argv[2], r"warning: frames ([0-9, -]+) dent: up to ([0-9]+) of the ([0-9]+) interior edges "
              r"\(frame ([0-9]+)\) bend the other way than in both keyframes; .*"
-             r"A lower --volume \(now 1000\) lets the volume give, a higher --bend \(now 0.001\)", lines[0])
-assert m, lines[0]
-listed = []
-for part in m.group(1).split(", "):
-    a, _, b = part.partition("-")
-    listed += range(int(a), int(b or a) + 1)
+             r"A lower --volume \(now 1000\) lets the volume give, a higher --bend \(now 0.001\)")
+listed = numbers(m.group(1))
 dented = [f["frame"] for f in frames if f["folded_edges"] >= 4]
 assert listed == dented, (listed, dented)
 most = max(frames, key=lambda f: f["folded_edges"])
@@ -97,5 +116,47 @@ check "  ... and 'warning: the deformed surface dents: N of the 480 interior edg
 expect_success "deform with the weight free: no warning" \
   -- "$SHELLMORPH" deform "$WORK/ball.obj" --example "$WORK/squashed.obj" \
   --handles "$WORK/poles.txt" -o "$WORK/free.obj" || true
+
+# deform --steps: every step is checked, the warning names the dented steps.
+run_command "$SHELLMORPH" deform "$WORK/ball.obj" --example "$WORK/squashed.obj" \
+  --handles "$WORK/poles.txt" --alpha 0.5 --steps 4 -o "$WORK/half.glb"
+check "deform --alpha 0.5 --steps 4: 'warning: steps ... dent: up to N of the 480 interior edges (step M)', M and the last step listed" \
+  -- python3 - "$ERR_FILE" <<'PY'
+import sys
+from dent_lines import numbers, one_line
+m = one_line(sys.argv[1], r"warning: steps ([0-9, -]+) dent: up to [0-9]+ of the 480 interior edges \(step ([0-9])\) "
+             r"bend the other way than in the rest shape and every example; the shell buckles, as a closed")
+listed = numbers(m.group(1))
+assert int(m.group(2)) in listed and 4 in listed and set(listed) <= {1, 2, 3, 4}, m.group(0)
+PY
+
+# An open surface has no volume term: the advice is --bend's alone. The ball's
+# upper half, its rim pinned, its pole pushed down through it (the example the
+# same cap flattened), turns inside out.
+python3 - "$WORK/ball.obj" "$WORK/cap" <<'PY'
+import sys
+points = [list(map(float, l.split()[1:4])) for l in open(sys.argv[1]) if l.startswith("v ")]
+faces = [[int(t.split("/")[0]) - 1 for t in l.split()[1:]] for l in open(sys.argv[1]) if l.startswith("f ")]
+faces = [f for f in faces if all(points[v][2] > -1e-9 for v in f)]
+used = sorted({v for f in faces for v in f})
+number = {v: k for k, v in enumerate(used)}
+for name, squash in (("", 1.0), ("_flat", 0.7)):
+    with open(sys.argv[2] + name + ".obj", "w") as out:
+        for v in used:
+            out.write("v %.9g %.9g %.9g\n" % (points[v][0], points[v][1], points[v][2] * squash))
+        for f in faces:
+            out.write("f %d %d %d\n" % tuple(number[v] + 1 for v in f))
+with open(sys.argv[2] + "_rim.txt", "w") as out:
+    out.write(" ".join(str(number[v]) for v in used if abs(points[v][2]) < 1e-9) + "\n")
+pole = max(used, key=lambda v: points[v][2])
+with open(sys.argv[2] + "_pole.txt", "w") as out:
+    out.write("%d 0 0 %.9g\n" % (number[pole], -0.5 * points[pole][2]))
+PY
+run_command "$SHELLMORPH" deform "$WORK/cap.obj" --example "$WORK/cap_flat.obj" \
+  --pins "$WORK/cap_rim.txt" --handles "$WORK/cap_pole.txt" -o "$WORK/inside_out.obj"
+check "deform an open cap inside out: exit 0" -- test "$RC" = 0
+check "  ... 'warning: the deformed surface dents: ... the shell buckles; a higher --bend (now 0.001) resists dents'" \
+  -- grep -E -q '^warning: the deformed surface dents: [0-9]+ of the [0-9]+ interior edges bend the other way than in the rest shape and every example; the shell buckles; a higher --bend \(now 0.001\) resists dents; THE ENERGY' "$ERR_FILE"
+check "  ... and no --volume advice" -- sh -c "! grep -q 'dents.*--volume' '$ERR_FILE'"
 
 cli_finish
