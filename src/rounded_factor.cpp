@@ -212,15 +212,41 @@ bool RoundedFactor::avx2_supported() {
 #endif
 }
 
-void RoundedFactor::round(const SupernodalLayout& layout, const double* values, std::size_t count) {
+namespace {
+
+// Chunk by chunk through a buffer (memcpy, so the compiler sees the two
+// types share the bytes): chunk c's floats land on bytes that chunks up to c
+// held, already read. The second half of the doubles' bytes stays as it is,
+// resident but unused, so the rounded factor costs no memory beyond the
+// factor's: the peak is the factorization's. Rounded into a copy of its own,
+// the 100k-vertex tube of bench/scale.sh (1.2e8 factor entries) peaked at
+// 2,034 MiB instead of 1,578, the 200k one at 4,313 instead of 3,320.
+// Handing the unused half back to the system (madvise) would not lower that
+// peak, and the next factorization would fault it in again (on the 100k
+// tube 0.38 s more system time a factorization).
+void round_in_place(double* values, std::size_t count) {
+  constexpr std::size_t kChunk = 1024;
+  double in[kChunk];
+  float out[kChunk];
+  auto* bytes = reinterpret_cast<unsigned char*>(values);
+  for (std::size_t first = 0; first < count; first += kChunk) {
+    const std::size_t n = std::min(kChunk, count - first);
+    std::memcpy(in, bytes + first * sizeof(double), n * sizeof(double));
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(in[i]);
+    std::memcpy(bytes + first * sizeof(float), out, n * sizeof(float));
+  }
+}
+
+}  // namespace
+
+void RoundedFactor::round(const SupernodalLayout& layout, double* values, std::size_t count) {
   const bool new_layout = layout.super != layout_.super ||
                           layout.supernodes != layout_.supernodes || layout.pi != layout_.pi ||
                           layout.rows != layout_.rows || layout.size != layout_.size;
   layout_ = layout;
   if (new_layout) split();
-  values_.resize(count);
-  std::transform(values, values + count, values_.begin(),
-                 [](double v) { return static_cast<float>(v); });
+  round_in_place(values, count);
+  values_ = reinterpret_cast<const float*>(values);
   inverse_diagonal_.resize(layout.size);
   for (int s = 0; s < layout.supernodes; ++s) {
     const int height = layout.pi[s + 1] - layout.pi[s];
@@ -338,7 +364,7 @@ Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Ke
 #endif
   (void)kernel;
   double* y = permuted_.data();
-  const float* values = values_.data();
+  const float* values = values_;
   const double* inverse = inverse_diagonal_.data();
   // Group 1 works on its own copy of y, whose top rows start at 0 as they do
   // in y: each group's updates of the top rows are summed apart and added to

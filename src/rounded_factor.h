@@ -30,9 +30,12 @@ struct SupernodalLayout {
 
 class RoundedFactor {
  public:
-  //! Rounds the factor's `count` values; the layout must outlive the next
-  //! solve.
-  void round(const SupernodalLayout& layout, const double* values, std::size_t count);
+  //! Rounds the factor's `count` values in place: the first half of their
+  //! bytes then holds them in single precision, which the solves read, so
+  //! the rounded factor costs no memory of its own. The layout and `values`
+  //! must outlive the next solve; `values` holds doubles again only when
+  //! rewritten (a new factorization).
+  void round(const SupernodalLayout& layout, double* values, std::size_t count);
   //! Which kernel solve() runs: automatic is the AVX2 one where the
   //! processor has it; tests pick one (avx2 is portable where the processor
   //! does not have it).
@@ -54,7 +57,7 @@ class RoundedFactor {
 
  private:
   SupernodalLayout layout_;
-  std::vector<float> values_;
+  const float* values_ = nullptr;  //!< in the factor's own memory (round())
   //! 1 / L_kk of the rounded values, per column k of the permuted factor: a
   //! multiplication in the solves instead of a division.
   std::vector<double> inverse_diagonal_;

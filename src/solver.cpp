@@ -48,8 +48,7 @@ class ScopedTimer {
 //! there: the camel 4.45 and 5.18 iterations a frame against 4.55 (1.14,
 //! 1.14 and 1.09 factorizations), the 10k tube and the finger pair 1.05 or
 //! 1.00 factorizations a frame at all three.
-constexpr int kRefactorAfter = 8;
-constexpr int kMaxConjugateGradients = 12;
+constexpr int kRefactorAfter = 8;  // and give up after SolverOptions::max_conjugate_gradients
 
 //! An accepted step whose actual decrease exceeds the predicted one by this
 //! factor is tried at twice, four times... its length, up to
@@ -182,10 +181,12 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
       linearization(m, fixed, threads) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
       !(options.cost_tolerance >= 0) || !(options.remaining_tolerance >= 0) ||
-      !(options.initial_damping > 0) || !(scale > 0) || options.threads < 0)
+      !(options.initial_damping > 0) || !(scale > 0) || options.threads < 0 ||
+      options.max_conjugate_gradients < 0)
     throw SolverError(
         "invalid solver options (expected positive iteration limit, tolerances, "
-        "damping and length scale, and a thread count of 0 or more)");
+        "damping and length scale, and a thread count and conjugate-gradient limit of 0 or "
+        "more)");
   unknowns = linearization.unknowns();
   if (unknowns > 0)
     cholesky = std::make_unique<SparseCholesky>(unknowns, linearization.column_start(),
@@ -272,7 +273,7 @@ Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double dam
 
 // Solves (J^T J + damping D) step = -gradient by conjugate gradients
 // preconditioned with the (possibly stale) factor; false when it needs more
-// than kMaxConjugateGradients iterations, a sign that the factor is too old.
+// than SolverOptions::max_conjugate_gradients iterations, a sign that the factor is too old.
 bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
                                             Eigen::VectorXd& r, int& iterations) {
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
@@ -295,7 +296,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   if (!(r.norm() > limit)) return true;  // a zero gradient: the zero step is exact
   Eigen::VectorXd z = precondition(r, rounded_preconditioner), p = z;
   double rz = r.dot(z);
-  for (iterations = 1; iterations <= kMaxConjugateGradients; ++iterations) {
+  for (iterations = 1; iterations <= options.max_conjugate_gradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
     const double alpha = rz / p.dot(q);
     step += alpha * p;
@@ -475,6 +476,16 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
         // Failing on the matrix it was made from, the rounded factor is
         // what failed: the exact one takes over for the rest of this solve.
         if (!solved) rounded_preconditioner = false;
+      }
+      // Rounding took the exact factor's place: the same matrix is factored
+      // again (in bench_scale's 24-frame runs the rounded factor never
+      // failed on its own matrix: 0 exact steps in every row).
+      if (!solved && unknowns > 0 && !cholesky->has_exact_factor()) {
+        ++result.factorizations;
+        if (!timed_factorize(damping)) {
+          damping = std::max(10 * damping, 1e-12);
+          continue;
+        }
       }
       if (!solved) {
         last_cg_iterations = 0;

@@ -52,6 +52,12 @@ struct SolverOptions {
   //! between 1e-4 and 1 times initial_damping (solver.cpp); off, each starts
   //! at initial_damping.
   bool carry_damping = true;
+  //! Conjugate-gradient iterations a step may take; beyond them the matrix
+  //! is factored again (and where the factor's rounded copy fails on the
+  //! matrix it was made from, the exact factor solves the rest). 0 solves
+  //! every step by a factorization of its own: plain Levenberg-Marquardt,
+  //! for tests and measurements.
+  int max_conjugate_gradients = 12;
   //! Threads evaluating residuals and Jacobians; 0 means one per hardware
   //! thread. The result is the same for every count.
   int threads = 0;

@@ -124,6 +124,8 @@ bool SparseCholesky::factorize() {
 // solver's steps take it only where the rounded copy fails on its own
 // matrix, and with the example weights (FrameSolver).
 Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
+  if (rounded_current_)  // rounding took the doubles' place
+    throw SolverError("internal: an exact solve after the factor was rounded (factorize first)");
   cholmod_common& c = cholmod_->common;
   cholmod_dense* b = cholmod_allocate_dense(size_, rhs.cols(), size_, CHOLMOD_REAL, &c);
   if (b == nullptr) throw SolverError("cannot allocate a right-hand side");
@@ -151,7 +153,7 @@ Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs, int th
     layout.pi = static_cast<const int*>(f.pi);
     layout.px = static_cast<const int*>(f.px);
     layout.rows = static_cast<const int*>(f.s);
-    rounded_.round(layout, static_cast<const double*>(f.x), f.xsize);
+    rounded_.round(layout, static_cast<double*>(f.x), f.xsize);
     rounded_current_ = true;
   }
   return rounded_.solve(rhs, threads, kernel);

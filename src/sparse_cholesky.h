@@ -30,13 +30,18 @@ class SparseCholesky {
   //! definite (the previous factor is then unusable).
   bool factorize();
   //! A^-1 rhs with the last factor, column by column.
+  //! \throw SolverError after solve_rounded(), which rounds the factor in
+  //!        its own memory, until the next factorize() (has_exact_factor())
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs);
+  //! The factor is in double precision: solve() needs no factorization.
+  bool has_exact_factor() const { return !rounded_current_; }
   //! A^-1 rhs with the last factor rounded to single precision (a relative
   //! error of about 1e-7 times the condition number): for preconditioning,
   //! where it is as good unless the matrix is nearly singular, and takes
   //! about 0.43 to 0.53 of the time, the triangular solves being bound by
-  //! reading the factor. The rounded copy is made on
-  //! the first call after a factorization. The sums are taken in a fixed
+  //! reading the factor. The rounded copy is made on the first call after a
+  //! factorization, in the factor's own memory (RoundedFactor::round), so
+  //! the double-precision factor is gone until the next factorize(). The sums are taken in a fixed
   //! order, so the result is the same on every call. With a factor CHOLMOD
   //! did not make supernodal (it always is here), the exact solve.
   //! On up to `threads` threads, with the same bits for any count.

@@ -295,6 +295,31 @@ TEST(Solver, LaterSolvesStartFromTheDampingTheLastEndedWith) {
   EXPECT_GT(clamped, 0);  // the bounds were met
 }
 
+TEST(Solver, ARoundedFactorThatFailsIsFactoredAgainForTheExactSolve) {
+  // Rounding takes the exact factor's place (SparseCholesky::solve_rounded).
+  // With no conjugate gradients allowed, the rounded copy fails on the
+  // matrix it was made from at the first step, so that matrix is factored
+  // again and the exact factor solves every step from then on: one more
+  // factorization than steps, each step exact, and the same minimum as the
+  // default solve.
+  const HalfBentTube half;
+  SolverOptions options;
+  options.max_iterations = 60;
+  FrameSolver solver(half.model, half.fixed, 4.0, options);
+  std::vector<Vec3> x = half.tube.straight.mesh.positions;
+  const FrameResult usual = solver.solve(half.targets, x);
+  ASSERT_TRUE(usual.converged) << usual.reason;
+  EXPECT_EQ(usual.exact_steps, 0);
+  options.max_conjugate_gradients = 0;
+  FrameSolver plain(half.model, half.fixed, 4.0, options);
+  std::vector<Vec3> y = half.tube.straight.mesh.positions;
+  const FrameResult exact = plain.solve(half.targets, y);
+  ASSERT_TRUE(exact.converged) << exact.reason;
+  EXPECT_EQ(exact.exact_steps, exact.iterations);
+  EXPECT_EQ(exact.factorizations, exact.iterations + 1) << "the first step's twice";
+  EXPECT_NEAR(exact.final_energy, usual.final_energy, 1e-3 * usual.final_energy);
+}
+
 TEST(Solver, ResumedSolvesGoOnWithTheirFactor) {
   // The tube bending from straight to half its bend, two iterations a solve:
   // each solve that stops at the limit is gone on with, by resume() (with

@@ -2,11 +2,15 @@
 // changes only for the duration of its calls.
 #include "sparse_cholesky.h"
 
+#include "errors.h"
+
 #include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Dense>
 
+#include <fstream>
 #include <vector>
 
 namespace shellmorph {
@@ -114,6 +118,38 @@ TEST(SparseCholesky, RoundedSolveIsTheSolveToSinglePrecisionWithTheLatestFactor)
   EXPECT_GT((rounded - exact).norm(), 0.0);
 }
 
+// The process's resident memory, in bytes (/proc/self/statm).
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+TEST(SparseCholesky, RoundingTakesTheExactFactorsPlaceAndCostsNoMemory) {
+  // The rounded copy lives in the factor's own memory, and the exact solves
+  // wait for the next factorization.
+  const GridLaplacian g(200, 0.5);  // 40,000 unknowns
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  factor(cholesky, g);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+  const Eigen::VectorXd exact = cholesky.solve(rhs);
+  EXPECT_TRUE(cholesky.has_exact_factor());
+  const double before = resident_bytes();
+  const Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
+  const double after = resident_bytes();
+  EXPECT_FALSE(cholesky.has_exact_factor());
+  EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
+  EXPECT_THROW(cholesky.solve(rhs), SolverError) << "the doubles are gone";
+  // A copy of its own would take 4 bytes a factor entry, over 40 a column
+  // here (160 bytes an unknown); the solve's vectors take about 27.
+  EXPECT_LT(after - before, 80.0 * g.size) << before << " -> " << after << " bytes";
+  factor(cholesky, g);
+  EXPECT_TRUE(cholesky.has_exact_factor());
+  EXPECT_EQ(cholesky.solve(rhs), exact) << "the same factor again";
+  EXPECT_EQ(cholesky.solve_rounded(rhs), rounded) << "and the same rounded copy";
+}
+
 TEST(SparseCholesky, RoundedSolveLosesANearlySingularFactor) {
   // Why the solver goes back to exact solves for the rest of a frame when
   // the conjugate gradients fail with the rounded factor: with a condition
@@ -138,10 +174,12 @@ TEST(SparseCholesky, RoundedSolveKernelsGiveTheSameBits) {
   factor(cholesky, g);
   for (int k = 0; k < 3; ++k) {
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+    factor(cholesky, g);
+    const Eigen::VectorXd exact = cholesky.solve(rhs);
     const Eigen::VectorXd portable =
         cholesky.solve_rounded(rhs, 1, RoundedFactor::Kernel::portable);
     const Eigen::VectorXd avx2 = cholesky.solve_rounded(rhs, 1, RoundedFactor::Kernel::avx2);
-    EXPECT_GT((portable - cholesky.solve(rhs)).norm(), 0.0) << "rounded";
+    EXPECT_GT((portable - exact).norm(), 0.0) << "rounded";
     EXPECT_EQ(portable, avx2);
   }
 }
@@ -156,11 +194,12 @@ TEST(SparseCholesky, RoundedSolveOnTwoThreadsGivesTheSameBits) {
   factor(cholesky, g);
   for (int k = 0; k < 3; ++k) {
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+    factor(cholesky, g);
+    const Eigen::VectorXd exact = cholesky.solve(rhs);
     const Eigen::VectorXd one = cholesky.solve_rounded(rhs, 1);
     ASSERT_TRUE(cholesky.rounded().uses_two_threads());
     EXPECT_LT(cholesky.rounded().two_thread_share(), 0.7) << "the groups are balanced";
     const Eigen::VectorXd two = cholesky.solve_rounded(rhs, 2);
-    const Eigen::VectorXd exact = cholesky.solve(rhs);
     EXPECT_EQ(one, two);
     EXPECT_LT((two - exact).norm(), 1e-5 * exact.norm());
     EXPECT_GT((two - exact).norm(), 0.0) << "rounded";
