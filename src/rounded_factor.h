@@ -45,6 +45,8 @@ class RoundedFactor {
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs, int threads = 1,
                         Kernel kernel = Kernel::automatic);
   static bool avx2_supported();
+  //! The rounded entries, in the memory round() was given; for tests.
+  const float* values() const { return values_; }
   //! The share of the factor's entries that a solve on two threads reads
   //! one after the other: the larger group's and the top's (split()); 1
   //! when the supernodes cannot be split.

@@ -105,6 +105,8 @@ SparseCholesky::~SparseCholesky() = default;
 
 double* SparseCholesky::values() { return static_cast<double*>(cholmod_->matrix->x); }
 
+const void* SparseCholesky::factor_memory() const { return cholmod_->factor->x; }
+
 bool SparseCholesky::factorize() {
   rounded_current_ = false;
   const SerialOpenMpRegions serial;

@@ -50,6 +50,8 @@ class SparseCholesky {
                                 RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
   //! The rounded copy of the last factor (made by solve_rounded), for tests.
   const RoundedFactor& rounded() const { return rounded_; }
+  //! Where CHOLMOD keeps the factor's entries, for tests.
+  const void* factor_memory() const;
   //! A p with the current values (both triangles).
   Eigen::VectorXd multiply(const Eigen::VectorXd& p);
 

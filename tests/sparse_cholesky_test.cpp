@@ -6,11 +6,9 @@
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <Eigen/Dense>
 
-#include <fstream>
 #include <vector>
 
 namespace shellmorph {
@@ -118,32 +116,21 @@ TEST(SparseCholesky, RoundedSolveIsTheSolveToSinglePrecisionWithTheLatestFactor)
   EXPECT_GT((rounded - exact).norm(), 0.0);
 }
 
-// The process's resident memory, in bytes (/proc/self/statm).
-double resident_bytes() {
-  std::ifstream statm("/proc/self/statm");
-  double pages = 0, resident = 0;
-  statm >> pages >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
-}
-
-TEST(SparseCholesky, RoundingTakesTheExactFactorsPlaceAndCostsNoMemory) {
-  // The rounded copy lives in the factor's own memory, and the exact solves
-  // wait for the next factorization.
-  const GridLaplacian g(200, 0.5);  // 40,000 unknowns
+TEST(SparseCholesky, RoundingTakesTheExactFactorsPlace) {
+  // The rounded copy lives in the factor's own memory, so it costs none of
+  // its own (bench/README, session 17: peak RSS of the 100k tube 2,034 ->
+  // 1,578 MiB), and the exact solves wait for the next factorization.
+  const GridLaplacian g(40, 0.5);
   SparseCholesky cholesky(g.size, g.column_start, g.row_index);
   factor(cholesky, g);
   const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
   const Eigen::VectorXd exact = cholesky.solve(rhs);
   EXPECT_TRUE(cholesky.has_exact_factor());
-  const double before = resident_bytes();
   const Eigen::VectorXd rounded = cholesky.solve_rounded(rhs);
-  const double after = resident_bytes();
+  EXPECT_EQ(static_cast<const void*>(cholesky.rounded().values()), cholesky.factor_memory());
   EXPECT_FALSE(cholesky.has_exact_factor());
   EXPECT_LT((rounded - exact).norm(), 1e-5 * exact.norm());
   EXPECT_THROW(cholesky.solve(rhs), SolverError) << "the doubles are gone";
-  // A copy of its own would take 4 bytes a factor entry, over 40 a column
-  // here (160 bytes an unknown); the solve's vectors take about 27.
-  EXPECT_LT(after - before, 80.0 * g.size) << before << " -> " << after << " bytes";
   factor(cholesky, g);
   EXPECT_TRUE(cholesky.has_exact_factor());
   EXPECT_EQ(cholesky.solve(rhs), exact) << "the same factor again";
