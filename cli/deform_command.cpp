@@ -139,9 +139,7 @@ void report_crossings(const TriangleMesh& rest, const std::vector<std::vector<Ve
     return;
   }
   for (int& step : crossing) ++step;
-  std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
-               crossing.size() == 1 ? "step" : "steps", format_frame_list(crossing).c_str(),
-               crossing.size() == 1 ? "self-intersects" : "self-intersect");
+  std::fprintf(stderr, "%s\n", crossing_warning("step", crossing).c_str());
 }
 
 }  // namespace

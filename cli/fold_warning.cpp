@@ -28,14 +28,35 @@ int FoldWarning::add(const FrameReport& report, const std::vector<Vec3>& positio
   return folded;
 }
 
+namespace {
+
+// "warning: frames 3-21 dent: up to 32 of the 480 interior edges (frame 5)
+// bend the other way than in AGAINST; ADVICE", or for one "frame 5 dents: 32
+// of ...": `numbers` the dented frames or steps, `most` the largest count, at
+// `most_at`.
+std::string dented_warning(const std::string& unit, const std::vector<int>& numbers, int most,
+                           int most_at, std::size_t wedges, const std::string& against,
+                           const std::string& advice) {
+  const bool one = numbers.size() == 1;
+  return "warning: " + unit + (one ? " " : "s ") + format_frame_list(numbers) +
+         (one ? " dents: " : " dent: up to ") + std::to_string(most) + " of the " +
+         std::to_string(wedges) + " interior edges" +
+         (one ? "" : " (" + unit + " " + std::to_string(most_at) + ")") +
+         " bend the other way than in " + against + "; " + advice;
+}
+
+}  // namespace
+
 std::string FoldWarning::message() const {
   if (dented_.empty()) return "";
-  const bool one = dented_.size() == 1;
-  return std::string("warning: ") + (one ? "frame " : "frames ") + format_frame_list(dented_) +
-         (one ? " dents: " : " dent: ") + (one ? "" : "up to ") + std::to_string(most_) +
-         " of the " + std::to_string(topology_.wedges.size()) + " interior edges" +
-         (one ? "" : " (frame " + std::to_string(most_frame_) + ")") +
-         " bend the other way than in both keyframes; " + dent_advice(stiffness_, topology_);
+  return dented_warning("frame", dented_, most_, most_frame_, topology_.wedges.size(),
+                        "both keyframes", dent_advice(stiffness_, topology_));
+}
+
+std::string crossing_warning(const std::string& unit, const std::vector<int>& numbers) {
+  const bool one = numbers.size() == 1;
+  return "warning: " + unit + (one ? " " : "s ") + format_frame_list(numbers) +
+         (one ? " self-intersects" : " self-intersect") + " (the surface passes through itself)";
 }
 
 std::string dent_advice(const Stiffness& stiffness, const ShellTopology& topology) {
@@ -69,15 +90,13 @@ std::string deformation_dent_warning(const TriangleMesh& rest,
     }
   }
   if (dented.empty()) return "";
-  const std::string edges = std::to_string(most) + " of the " +
-                            std::to_string(topology.wedges.size()) + " interior edges";
-  const std::string how = " bend the other way than in the rest shape and every example; " +
-                          dent_advice(stiffness, topology);
-  if (frames.size() == 2) return "warning: the deformed surface dents: " + edges + how;
-  if (dented.size() == 1)
-    return "warning: step " + std::to_string(most_step) + " dents: " + edges + how;
-  return "warning: steps " + format_frame_list(dented) + " dent: up to " + edges + " (step " +
-         std::to_string(most_step) + ")" + how;
+  const std::string against = "the rest shape and every example";
+  const std::string advice = dent_advice(stiffness, topology);
+  if (frames.size() == 2)
+    return "warning: the deformed surface dents: " + std::to_string(most) + " of the " +
+           std::to_string(topology.wedges.size()) + " interior edges bend the other way than in " +
+           against + "; " + advice;
+  return dented_warning("step", dented, most, most_step, topology.wedges.size(), against, advice);
 }
 
 }  // namespace shellmorph::cli

@@ -1,7 +1,8 @@
 // The warnings for shapes that dent (FoldCounter): interpolate's, each solved
 // frame's wedges folded against its segment's keyframes, for the --log line,
 // and after solving one line naming the dented frames; deform's, for its
-// result against the rest shape and the examples.
+// steps against the rest shape and the examples. Also the self-intersection
+// warning both commands print in the same words.
 #pragma once
 
 #include "animation.h"
@@ -14,6 +15,10 @@
 #include <vector>
 
 namespace shellmorph::cli {
+
+//! "warning: frames 7-9, 12 self-intersect (the surface passes through
+//! itself)", or "frame 7 self-intersects ..."; `unit` "frame" or "step".
+std::string crossing_warning(const std::string& unit, const std::vector<int>& numbers);
 
 //! What the dent warnings advise: for a shell with a volume term (a closed
 //! component and --volume above 0) "the shell buckles, ... A lower --volume

@@ -378,9 +378,7 @@ int run_interpolate(const std::vector<std::string>& args) {
   if (!s.quiet) report_substeps(animation.reports);
   const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
   if (!crossing.empty() && !s.quiet)
-    std::fprintf(stderr, "warning: %s %s %s (the surface passes through itself)\n",
-                 crossing.size() == 1 ? "frame" : "frames", format_frame_list(crossing).c_str(),
-                 crossing.size() == 1 ? "self-intersects" : "self-intersect");
+    std::fprintf(stderr, "%s\n", crossing_warning("frame", crossing).c_str());
   if (const std::string dents = folds.message(); !dents.empty() && !s.quiet)
     std::fprintf(stderr, "%s\n", dents.c_str());
 

@@ -273,7 +273,8 @@ Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double dam
 
 // Solves (J^T J + damping D) step = -gradient by conjugate gradients
 // preconditioned with the (possibly stale) factor; false when it needs more
-// than SolverOptions::max_conjugate_gradients iterations, a sign that the factor is too old.
+// than SolverOptions::max_conjugate_gradients iterations, a sign that the
+// factor is too old.
 bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
                                             Eigen::VectorXd& r, int& iterations) {
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
