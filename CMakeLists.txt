@@ -16,6 +16,7 @@ find_package(Ceres 2.1 REQUIRED)           # also brings SuiteSparse::CHOLMOD
 find_package(TinyGLTF REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(LAPACK REQUIRED)           # and BLAS: OpenBLAS, the numeric factorization's
 find_package(PNG REQUIRED)              # preview contact sheets
 find_package(nlohmann_json 3 REQUIRED)  # batch manifests
 
@@ -31,7 +32,7 @@ target_compile_options(shellmorph_lib PRIVATE -Wall -Wextra)
 set_source_files_properties(src/rounded_factor.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(shellmorph_lib
   PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE SuiteSparse::CHOLMOD TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG
+  PRIVATE SuiteSparse::CHOLMOD LAPACK::LAPACK TinyGLTF::TinyGLTF OpenMeshCore CGAL::CGAL PNG::PNG
           ${CMAKE_DL_LIBS})  # dlsym: the OpenMP runtime CHOLMOD uses (sparse_cholesky.cpp)
 
 # The front end.

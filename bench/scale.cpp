@@ -8,6 +8,7 @@
 //   bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]
 //               [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]
 //               [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]
+//               [--remaining-tolerance R] [--energies]
 //
 // --solve-frames K solves only the first K in-between frames of the N-frame
 // animation (same spacing in t, so each solve is as hard as in the full run)
@@ -15,6 +16,10 @@
 // --no-subspace turns the solver's subspace steps off (SolverOptions::subspace),
 // to measure what they gain. --stretch, --bend and --volume are the
 // stiffnesses, as in shellmorph interpolate (defaults the same).
+// --remaining-tolerance is SolverOptions::remaining_tolerance (the
+// convergence test's estimate of the energy still to gain), to measure what
+// it trades; --energies prints each frame's energy, iterations and
+// factorizations on standard error.
 //
 // For the Ceres solvers "factorizations" are Ceres's linear solves and their
 // seconds its linear solver time (for CGNR: conjugate gradients, no
@@ -45,6 +50,8 @@ struct Arguments {
   int threads = 0;
   int solve_frames = 0;  //!< 0: all in-between frames
   bool subspace = true;
+  bool energies = false;  //!< one line a frame on standard error
+  double remaining_tolerance = SolverOptions().remaining_tolerance;
   Stiffness stiffness;
 };
 
@@ -55,7 +62,8 @@ const char kUsage[] =
     "usage: bench_scale --header\n"
     "       bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]\n"
     "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n"
-    "                   [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]\n";
+    "                   [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]\n"
+    "                   [--remaining-tolerance R] [--energies]\n";
 
 bool parse(int argc, char** argv, Arguments& a) {
   std::vector<std::string> positionals;
@@ -74,6 +82,10 @@ bool parse(int argc, char** argv, Arguments& a) {
       a.solve_frames = std::stoi(argv[++i]);
     else if (arg == "--no-subspace")
       a.subspace = false;
+    else if (arg == "--energies")
+      a.energies = true;
+    else if (arg == "--remaining-tolerance" && has_value)
+      a.remaining_tolerance = std::stod(argv[++i]);
     else if (arg == "--stretch" && has_value)
       a.stiffness.stretch = std::stod(argv[++i]);
     else if (arg == "--bend" && has_value)
@@ -179,6 +191,7 @@ int run(const Arguments& a) {
   options.solver.backend = backend(a.solver);
   options.solver.threads = a.threads;
   options.solver.subspace = a.subspace;
+  options.solver.remaining_tolerance = a.remaining_tolerance;
   options.stiffness = a.stiffness;
   int not_converged = 0;
   // Collected here rather than taken from interpolate()'s result, so that
@@ -192,6 +205,11 @@ int run(const Arguments& a) {
         [&](const FrameReport& r, const std::vector<Vec3>& x) {
           result.reports.push_back(r);
           result.frames.push_back(x);
+          if (a.energies)
+            std::fprintf(stderr,
+                         "%s: frame %d t %.6f energy %.9g iterations %d factorizations %d\n",
+                         a.name.c_str(), r.frame, r.t, r.solve.final_energy, r.solve.iterations,
+                         r.solve.factorizations);
           if (!r.solve.converged) {
             ++not_converged;
             std::fprintf(stderr, "%s: frame %d (t = %.4g) did not converge: %s\n", a.name.c_str(),

@@ -1,6 +1,7 @@
 #include "sparse_cholesky.h"
 
 #include "errors.h"
+#include "supernodal_factorization.h"
 
 #include <cholmod.h>
 #include <dlfcn.h>
@@ -18,13 +19,15 @@ namespace {
 //! project's 2-core machine the threads' wake-ups cost more than the loops:
 //! one factorization of the twisted camel's normal equations (9,770
 //! vertices) took 0.21-0.24 s with them and 0.062 s with the regions made
-//! inactive (0.070 s with 2 threads). The factorization's own parallelism
-//! is the BLAS's (OPENBLAS_NUM_THREADS). The OpenMP runtime is the one
-//! CHOLMOD was linked with, found at run time; without one there is nothing
-//! to do. The setting is restored afterwards, so other OpenMP users in the
-//! process (Ceres's reference solvers) keep theirs. It is process-wide:
-//! shellmorph calls CHOLMOD from one thread only; concurrent factorizations
-//! in several threads could restore each other's saved value.
+//! inactive (0.070 s with 2 threads). The numeric factorizations are now
+//! SupernodalFactorization's, whose parallelism is the BLAS's
+//! (OPENBLAS_NUM_THREADS); the guard covers CHOLMOD's analysis and solves.
+//! The OpenMP runtime is the one CHOLMOD was linked with, found at run time;
+//! without one there is nothing to do. The setting is restored afterwards,
+//! so other OpenMP users in the process (Ceres's reference solvers) keep
+//! theirs. It is process-wide: shellmorph calls CHOLMOD from one thread
+//! only; concurrent calls in several threads could restore each other's
+//! saved value.
 class SerialOpenMpRegions {
  public:
   SerialOpenMpRegions() {
@@ -99,6 +102,14 @@ SparseCholesky::SparseCholesky(int size, const std::vector<int>& column_start,
   if (cholmod_->factor == nullptr || c.status < CHOLMOD_OK)
     throw SolverError("CHOLMOD could not analyze the normal equations (status " +
                       std::to_string(c.status) + ")");
+  // The numeric factor's memory, which SupernodalFactorization fills.
+  cholmod_factor& f = *cholmod_->factor;
+  if (f.is_super &&
+      cholmod_change_factor(CHOLMOD_REAL, true, true, true, true, cholmod_->factor, &c) &&
+      f.xtype == CHOLMOD_REAL && f.is_ll && f.x != nullptr) {
+    numeric_ =
+        std::make_unique<SupernodalFactorization>(layout(), f.xsize, column_start, row_index);
+  }
 }
 
 SparseCholesky::~SparseCholesky() = default;
@@ -107,7 +118,29 @@ double* SparseCholesky::values() { return static_cast<double*>(cholmod_->matrix-
 
 const void* SparseCholesky::factor_memory() const { return cholmod_->factor->x; }
 
+std::size_t SparseCholesky::factor_entries() const { return cholmod_->factor->xsize; }
+
+SupernodalLayout SparseCholesky::layout() const {
+  const cholmod_factor& f = *cholmod_->factor;
+  SupernodalLayout layout;
+  if (!f.is_super) return layout;
+  layout.size = size_;
+  layout.supernodes = static_cast<int>(f.nsuper);
+  layout.perm = static_cast<const int*>(f.Perm);
+  layout.super = static_cast<const int*>(f.super);
+  layout.pi = static_cast<const int*>(f.pi);
+  layout.px = static_cast<const int*>(f.px);
+  layout.rows = static_cast<const int*>(f.s);
+  return layout;
+}
+
 bool SparseCholesky::factorize() {
+  rounded_current_ = false;
+  if (numeric_) return numeric_->factorize(values(), static_cast<double*>(cholmod_->factor->x));
+  return factorize_by_cholmod();
+}
+
+bool SparseCholesky::factorize_by_cholmod() {
   rounded_current_ = false;
   const SerialOpenMpRegions serial;
   cholmod_factorize(cholmod_->matrix, cholmod_->factor, &cholmod_->common);
@@ -147,15 +180,7 @@ Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs, int th
   const cholmod_factor& f = *cholmod_->factor;
   if (!f.is_super || !f.is_ll) return solve(rhs);  // not with common.supernodal set
   if (!rounded_current_) {
-    SupernodalLayout layout;
-    layout.size = size_;
-    layout.supernodes = static_cast<int>(f.nsuper);
-    layout.perm = static_cast<const int*>(f.Perm);
-    layout.super = static_cast<const int*>(f.super);
-    layout.pi = static_cast<const int*>(f.pi);
-    layout.px = static_cast<const int*>(f.px);
-    layout.rows = static_cast<const int*>(f.s);
-    rounded_.round(layout, static_cast<double*>(f.x), f.xsize);
+    rounded_.round(layout(), static_cast<double*>(f.x), f.xsize);
     rounded_current_ = true;
   }
   return rounded_.solve(rhs, threads, kernel);

@@ -1,9 +1,11 @@
-// A symmetric positive definite matrix with a fixed sparsity pattern,
-// factored by CHOLMOD. The ordering and symbolic analysis are done once, in
-// the constructor; every factorization after that is numeric only.
+// A symmetric positive definite matrix with a fixed sparsity pattern. CHOLMOD
+// orders and analyzes it once, in the constructor; every factorization after
+// that is numeric only, by SupernodalFactorization into CHOLMOD's factor,
+// which CHOLMOD's exact solve and the rounded copy read.
 #pragma once
 
 #include "rounded_factor.h"
+#include "supernodal_factorization.h"
 
 #include <Eigen/Core>
 
@@ -26,9 +28,12 @@ class SparseCholesky {
   //! The matrix entries, in pattern order; the caller fills them.
   double* values();
 
-  //! Factors the current values; false if the matrix is not positive
-  //! definite (the previous factor is then unusable).
+  //! Factors the current values (SupernodalFactorization); false if the
+  //! matrix is not positive definite (the previous factor is then unusable).
   bool factorize();
+  //! The same by CHOLMOD's own numeric factorization, for tests and
+  //! measurements.
+  bool factorize_by_cholmod();
   //! A^-1 rhs with the last factor, column by column.
   //! \throw SolverError after solve_rounded(), which rounds the factor in
   //!        its own memory, until the next factorize() (has_exact_factor())
@@ -50,8 +55,11 @@ class SparseCholesky {
                                 RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
   //! The rounded copy of the last factor (made by solve_rounded), for tests.
   const RoundedFactor& rounded() const { return rounded_; }
-  //! Where CHOLMOD keeps the factor's entries, for tests.
+  //! Where CHOLMOD keeps the factor's entries, and how many, for tests.
   const void* factor_memory() const;
+  std::size_t factor_entries() const;
+  //! The factor's supernodes (none if CHOLMOD did not make it supernodal).
+  SupernodalLayout layout() const;
   //! A p with the current values (both triangles).
   Eigen::VectorXd multiply(const Eigen::VectorXd& p);
 
@@ -59,6 +67,9 @@ class SparseCholesky {
   struct Cholmod;
   int size_;
   std::unique_ptr<Cholmod> cholmod_;
+  //! The numeric factorizations, on CHOLMOD's analysis and into its factor;
+  //! none (CHOLMOD factors) if the factor is not supernodal.
+  std::unique_ptr<SupernodalFactorization> numeric_;
   RoundedFactor rounded_;
   bool rounded_current_ = false;  //!< rounded_ holds the last factorization
 };
