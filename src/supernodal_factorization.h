@@ -5,7 +5,8 @@
 // of columns and scattered into them. CHOLMOD's own numeric factorization is
 // left-looking, with a BLAS call for every pair of a supernode and a
 // descendant that updates it; on the meshes of bench/scale.sh this one took
-// 0.66 to 0.90 of its time (bench/README.md, session 18).
+// 0.55 to 0.90 of its time with one BLAS thread, 0.59 to 0.97 with two
+// (bench/README.md, session 18).
 #pragma once
 
 #include "rounded_factor.h"
