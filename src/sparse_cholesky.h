@@ -34,6 +34,9 @@ class SparseCholesky {
   //! The same by CHOLMOD's own numeric factorization, for tests and
   //! measurements.
   bool factorize_by_cholmod();
+  //! factorize() is SupernodalFactorization's (CHOLMOD made the factor
+  //! supernodal, as it is asked to), not CHOLMOD's.
+  bool has_own_factorization() const { return numeric_ != nullptr; }
   //! A^-1 rhs with the last factor, column by column.
   //! \throw SolverError after solve_rounded(), which rounds the factor in
   //!        its own memory, until the next factorize() (has_exact_factor())

@@ -85,6 +85,7 @@ TEST(SupernodalFactorization, IsCholmodsFactorForEveryPanelWidth) {
   const GridMatrix g(9);  // 2,187 unknowns
   SparseCholesky cholesky(g.size, g.column_start, g.row_index);
   ASSERT_GT(cholesky.layout().supernodes, 1);
+  EXPECT_TRUE(cholesky.has_own_factorization());
   std::copy(g.values.begin(), g.values.end(), cholesky.values());
   ASSERT_TRUE(cholesky.factorize_by_cholmod());
   const std::vector<double> reference = factor_entries(cholesky);
