@@ -64,8 +64,9 @@ bool SupernodalFactorization::factorize(const double* values, double* factor) {
   for (std::size_t q = 0; q < position_.size(); ++q) factor[position_[q]] += values[q];
 
   const double one = 1, zero = 0;
-  // Supernodes are numbered children first: when s is factored, every
-  // update from below has been added to it.
+  // A supernode's rows below its own columns are later columns, held by
+  // later supernodes: when s is factored, every update to it has been
+  // subtracted.
   for (int s = 0; s < f.supernodes; ++s) {
     const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
     const int below = height - columns;
