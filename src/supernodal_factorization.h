@@ -33,9 +33,6 @@ class SupernodalFactorization {
   //! False if A is not positive definite (`factor` is then unusable).
   bool factorize(const double* values, double* factor);
 
-  //! The largest update panel, in doubles: the workspace's size.
-  std::size_t workspace_size() const { return workspace_.size(); }
-
  private:
   SupernodalLayout layout_;
   std::size_t entries_;
