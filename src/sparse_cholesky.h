@@ -5,7 +5,6 @@
 #pragma once
 
 #include "rounded_factor.h"
-#include "supernodal_factorization.h"
 
 #include <Eigen/Core>
 
@@ -13,6 +12,8 @@
 #include <vector>
 
 namespace shellmorph {
+
+class SupernodalFactorization;
 
 class SparseCholesky {
  public:
