@@ -1,11 +1,11 @@
 #include "rounded_factor.h"
 
+#include "elimination_tree.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstring>
-#include <limits>
-#include <numeric>
 #include <system_error>
 #include <thread>
 
@@ -259,94 +259,14 @@ void RoundedFactor::round(const SupernodalLayout& layout, double* values, std::s
   }
 }
 
-// The supernodes' elimination tree: a supernode's parent holds the first row
-// below its own columns. CHOLMOD numbers it in postorder, so a subtree is a
-// range of supernodes ending at its root. The two groups are sets of whole
-// subtrees, found by moving the root of the largest subtree into the top
-// while that lowers the estimated time of a solve, max(group 0, group 1) +
-// top, counted in factor entries; the subtrees are dealt to the lighter
-// group, largest first.
+// Two groups of whole subtrees, solved side by side, weighed by their
+// entries: a solve reads each entry once a pass.
 void RoundedFactor::split() {
   const SupernodalLayout& f = layout_;
-  for (Group& g : groups_) g.ranges.clear();
-  top_.clear();
-  parallel_work_ = total_work_ = 0;
-  const int n = f.supernodes;
-  // No split: every supernode in the top, solved on one thread.
-  auto unsplit = [&] {
-    top_.resize(n);
-    std::iota(top_.begin(), top_.end(), 0);
-    parallel_work_ = total_work_ = 1;
-  };
-  std::vector<int> supernode_of(f.size), parent(n, -1), first(n), count(n, 1);
-  std::vector<double> work(n);
-  for (int s = 0; s < n; ++s) {
-    for (int k = f.super[s]; k < f.super[s + 1]; ++k) supernode_of[k] = s;
-    first[s] = s;
-  }
-  for (int s = 0; s < n; ++s) {
-    const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
-    work[s] += static_cast<double>(columns) * height;
-    if (height > columns) parent[s] = supernode_of[f.rows[f.pi[s] + columns]];
-    const int p = parent[s];
-    if (p < 0) continue;
-    if (p <= s) return unsplit();  // not in postorder
-    work[p] += work[s];
-    count[p] += count[s];
-    first[p] = std::min(first[p], first[s]);
-  }
-  for (int s = 0; s < n; ++s)
-    if (count[s] != s - first[s] + 1) return unsplit();  // a subtree that is not a range
-  std::vector<std::vector<int>> children(n);
-  std::vector<int> frontier;
-  for (int s = 0; s < n; ++s) {
-    if (parent[s] >= 0)
-      children[parent[s]].push_back(s);
-    else
-      frontier.push_back(s);
-  }
-  std::vector<int> top, best_top;
-  std::vector<int> best_frontier = frontier;
-  double top_work = 0, best_cost = std::numeric_limits<double>::infinity();
-  auto deal = [&](std::vector<int> subtrees, std::vector<int>* group0, std::vector<int>* group1) {
-    std::stable_sort(subtrees.begin(), subtrees.end(),
-                     [&](int a, int b) { return work[a] > work[b]; });
-    double load[2] = {0, 0};
-    for (int r : subtrees) {
-      const int g = load[1] < load[0] ? 1 : 0;
-      load[g] += work[r];
-      if (group0) (g == 0 ? group0 : group1)->push_back(r);
-    }
-    return std::max(load[0], load[1]);
-  };
-  for (int step = 0; step < 256 && !frontier.empty(); ++step) {
-    const double cost = deal(frontier, nullptr, nullptr) + top_work;
-    if (cost < best_cost) {
-      best_cost = cost;
-      best_top = top;
-      best_frontier = frontier;
-    }
-    const auto largest = std::max_element(frontier.begin(), frontier.end(),
-                                          [&](int a, int b) { return work[a] < work[b]; });
-    const int root = *largest;
-    frontier.erase(largest);
-    top.push_back(root);
-    top_work += work[root];
-    for (int c : children[root]) top_work -= work[c];
-    frontier.insert(frontier.end(), children[root].begin(), children[root].end());
-  }
-  std::vector<int> roots[2];
-  deal(best_frontier, &roots[0], &roots[1]);
-  for (int g = 0; g < 2; ++g) {
-    std::sort(roots[g].begin(), roots[g].end());
-    for (int r : roots[g]) groups_[g].ranges.push_back({first[r], r + 1});
-  }
-  top_ = best_top;
-  std::sort(top_.begin(), top_.end());
-  parallel_work_ = best_cost;
-  total_work_ = 0;
-  for (int s = 0; s < n; ++s)
-    if (parent[s] < 0) total_work_ += work[s];
+  std::vector<double> entries(f.supernodes);
+  for (int s = 0; s < f.supernodes; ++s)
+    entries[s] = static_cast<double>(f.super[s + 1] - f.super[s]) * (f.pi[s + 1] - f.pi[s]);
+  split_ = split_elimination_tree(f, entries);
 }
 
 Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Kernel kernel) {
@@ -370,7 +290,7 @@ Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Ke
   // in y: each group's updates of the top rows are summed apart and added to
   // them in a fixed order, so the bits do not depend on the thread count.
   held_.clear();
-  for (int s : top_)
+  for (int s : split_.top)
     for (int k = f.super[s]; k < f.super[s + 1]; ++k) {
       held_.push_back(y[k]);
       y[k] = 0;
@@ -378,19 +298,19 @@ Eigen::VectorXd RoundedFactor::solve(const Eigen::VectorXd& rhs, int threads, Ke
   side_.assign(permuted_.begin(), permuted_.end());
   side_work_.resize(n);
   auto pass = [&](Pass run, int g, double* vector, double* w) {
-    for (const auto& [begin, end] : groups_[g].ranges)
+    for (const auto& [begin, end] : split_.groups[g])
       run(f, values, inverse, vector, w, begin, end);
   };
   // Between the groups' passes: their updates of the top rows added up, the
   // top solved forward and then backward.
   auto middle = [&] {
-    for (const auto& [begin, end] : groups_[1].ranges)
+    for (const auto& [begin, end] : split_.groups[1])
       for (int k = f.super[begin]; k < f.super[end]; ++k) y[k] = side_[k];
     std::size_t i = 0;
-    for (int s : top_)
+    for (int s : split_.top)
       for (int k = f.super[s]; k < f.super[s + 1]; ++k) y[k] = (held_[i++] + y[k]) + side_[k];
-    for (int s : top_) forward(f, values, inverse, y, work_.data(), s, s + 1);
-    for (auto s = top_.rbegin(); s != top_.rend(); ++s)
+    for (int s : split_.top) forward(f, values, inverse, y, work_.data(), s, s + 1);
+    for (auto s = split_.top.rbegin(); s != split_.top.rend(); ++s)
       backward(f, values, inverse, y, work_.data(), *s, *s + 1);
   };
   std::atomic<int> stage{0};

@@ -6,27 +6,15 @@
 // gives the same bits.
 #pragma once
 
+#include "elimination_tree.h"
+#include "supernodal_layout.h"
+
 #include <Eigen/Core>
 
 #include <cstddef>
-#include <utility>
 #include <vector>
 
 namespace shellmorph {
-
-//! CHOLMOD's supernodal layout of P A P^T = L L^T: supernode s holds columns
-//! super[s] .. super[s+1]-1 of L as one dense column-major block of the rows
-//! rows[pi[s] .. pi[s+1]-1] (its own columns first), starting at values
-//! px[s]. Row k of P A P^T is row perm[k] of A.
-struct SupernodalLayout {
-  int size = 0;
-  int supernodes = 0;
-  const int* perm = nullptr;
-  const int* super = nullptr;
-  const int* pi = nullptr;
-  const int* px = nullptr;
-  const int* rows = nullptr;
-};
 
 class RoundedFactor {
  public:
@@ -50,12 +38,10 @@ class RoundedFactor {
   //! The share of the factor's entries that a solve on two threads reads
   //! one after the other: the larger group's and the top's (split()); 1
   //! when the supernodes cannot be split.
-  double two_thread_share() const { return total_work_ > 0 ? parallel_work_ / total_work_ : 1; }
+  double two_thread_share() const { return split_.parallel_work / split_.total_work; }
   //! solve() uses a second thread when given one: the factor splits, and
   //! the thread saves more than it costs.
-  bool uses_two_threads() const {
-    return !groups_[1].ranges.empty() && total_work_ - parallel_work_ > kSavedWork;
-  }
+  bool uses_two_threads() const { return split_.splits() && split_.saved_work() > kSavedWork; }
 
  private:
   SupernodalLayout layout_;
@@ -70,13 +56,7 @@ class RoundedFactor {
   //! supernodes above them, the top, solved after them (forward) or before
   //! them (backward) on one thread. Depends on the layout only.
   void split();
-  struct Group {
-    std::vector<std::pair<int, int>> ranges;  //!< supernodes [first, last + 1) of its subtrees
-  };
-  Group groups_[2];
-  std::vector<int> top_;  //!< ascending
-  //! The larger group's entries plus the top's: a solve's work on two threads.
-  double parallel_work_ = 0, total_work_ = 0;
+  TreeSplit split_;  //!< weighed by entries
   //! The second thread must save reading this many entries: starting and
   //! joining it takes about 0.05 ms on the project's machine, and a solve
   //! 0.45 to 0.65 ns an entry, both passes (rounded_factor.cpp's figures).

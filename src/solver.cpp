@@ -201,7 +201,7 @@ bool FrameSolver::Impl::factorize(double damping) {
   const std::vector<int>& diagonal = linearization.diagonal();
   for (int i = 0; i < unknowns; ++i)
     values[diagonal[i]] = undamped_diagonal[i] + damping * damping_scale[i];
-  factor_valid = cholesky->factorize();
+  factor_valid = cholesky->factorize(threads);
   for (int i = 0; i < unknowns; ++i) values[diagonal[i]] = undamped_diagonal[i];
   return factor_valid;
 }

@@ -134,9 +134,10 @@ SupernodalLayout SparseCholesky::layout() const {
   return layout;
 }
 
-bool SparseCholesky::factorize() {
+bool SparseCholesky::factorize(int threads) {
   rounded_current_ = false;
-  if (numeric_) return numeric_->factorize(values(), static_cast<double*>(cholmod_->factor->x));
+  if (numeric_)
+    return numeric_->factorize(values(), static_cast<double*>(cholmod_->factor->x), threads);
   return factorize_by_cholmod();
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "rounded_factor.h"
+#include "supernodal_layout.h"
 
 #include <Eigen/Core>
 
@@ -29,9 +30,10 @@ class SparseCholesky {
   //! The matrix entries, in pattern order; the caller fills them.
   double* values();
 
-  //! Factors the current values (SupernodalFactorization); false if the
-  //! matrix is not positive definite (the previous factor is then unusable).
-  bool factorize();
+  //! Factors the current values (SupernodalFactorization), on up to two
+  //! threads, with the same bits for any count; false if the matrix is not
+  //! positive definite (the previous factor is then unusable).
+  bool factorize(int threads = 1);
   //! The same by CHOLMOD's own numeric factorization, for tests and
   //! measurements.
   bool factorize_by_cholmod();

@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <string>
+#include <system_error>
+#include <thread>
+
+#include <dlfcn.h>
 
 // The BLAS and LAPACK of the process (OpenBLAS, which CHOLMOD uses too),
 // called as CHOLMOD calls them: the Fortran interface, no string lengths.
@@ -20,11 +24,54 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
 }
 
 namespace shellmorph {
+namespace {
+
+//! Holds OpenBLAS to one thread for its lifetime, or until restore(): the
+//! two groups' calls run side by side, and OpenBLAS's own threads, shared by
+//! both, made the camel's factorization 2.4 times slower instead of faster
+//! (bench/README.md, session 19). OpenBLAS is found at run time; another
+//! BLAS has no count to set. Process-wide, like CHOLMOD's OpenMP guard
+//! (sparse_cholesky.cpp): shellmorph factors on one thread at a time.
+class OneBlasThread {
+ public:
+  OneBlasThread() {
+    if (!api().set) return;
+    saved_ = api().get();
+    if (saved_ != 1) api().set(1);
+  }
+  ~OneBlasThread() { restore(); }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+  void restore() {
+    if (api().set && saved_ != 1) api().set(saved_);
+    saved_ = 1;
+  }
+
+ private:
+  struct Api {
+    int (*get)() = nullptr;
+    void (*set)(int) = nullptr;
+  };
+  static const Api& api() {
+    static const Api found = [] {
+      Api a;
+      a.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+      a.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+      if (!a.get || !a.set) a = Api();
+      return a;
+    }();
+    return found;
+  }
+  int saved_ = 1;
+};
+
+}  // namespace
 
 SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
                                                  std::size_t entries,
                                                  const std::vector<int>& column_start,
-                                                 const std::vector<int>& row_index, int panel)
+                                                 const std::vector<int>& row_index, int panel,
+                                                 double saved_flops)
     : layout_(layout), entries_(entries), panel_(std::max(1, panel)) {
   const SupernodalLayout& f = layout_;
   const int n = f.size;
@@ -32,13 +79,40 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
   for (int k = 0; k < n; ++k) permuted[f.perm[k]] = k;
   supernode_of_.resize(n);
   std::size_t workspace = 0;
+  std::vector<double> flops(f.supernodes);
   for (int s = 0; s < f.supernodes; ++s) {
     for (int k = f.super[s]; k < f.super[s + 1]; ++k) supernode_of_[k] = s;
+    const double columns = f.super[s + 1] - f.super[s];
     const int below = (f.pi[s + 1] - f.pi[s]) - (f.super[s + 1] - f.super[s]);
     workspace = std::max(workspace, static_cast<std::size_t>(below) * std::min(below, panel_));
+    // POTRF, TRSM, SYRK and GEMM, and the scatter of the update.
+    flops[s] =
+        columns * columns * columns / 3 + below * columns * (columns + below) + 2.0 * below * below;
   }
-  workspace_.resize(workspace);
-  local_row_.assign(n, -1);
+  for (Scratch& scratch : scratch_) {
+    scratch.workspace.resize(workspace);
+    scratch.local_row.assign(n, -1);
+  }
+
+  split_ = split_elimination_tree(f, flops);
+  if (split_.splits() && !(split_.saved_work() > saved_flops)) split_ = unsplit_tree(f.supernodes);
+  // The top's copy: the blocks of the top supernodes that group 1 updates.
+  side_offset_.assign(f.supernodes, -1);
+  std::vector<bool> in_top(f.supernodes, false), updated(f.supernodes, false);
+  for (int s : split_.top) in_top[s] = true;
+  for (const auto& [begin, end] : split_.groups[1])
+    for (int s = begin; s < end; ++s)
+      for (int i = f.pi[s] + (f.super[s + 1] - f.super[s]); i < f.pi[s + 1]; ++i) {
+        const int target = supernode_of_[f.rows[i]];
+        if (in_top[target]) updated[target] = true;
+      }
+  std::size_t side = 0;
+  for (int s : split_.top)
+    if (updated[s]) {
+      side_offset_[s] = static_cast<int>(side);
+      side += static_cast<std::size_t>(f.super[s + 1] - f.super[s]) * (f.pi[s + 1] - f.pi[s]);
+    }
+  side_.resize(side);
 
   position_.resize(row_index.size());
   for (int j = 0; j < n; ++j) {
@@ -58,53 +132,98 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
   }
 }
 
-bool SupernodalFactorization::factorize(const double* values, double* factor) {
+bool SupernodalFactorization::factor_supernode(int s, double* factor, double* side,
+                                               Scratch& scratch) const {
+  const SupernodalLayout& f = layout_;
+  const double one = 1, zero = 0;
+  const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
+  const int below = height - columns;
+  double* block = factor + f.px[s];
+  int info = 0;
+  dpotrf_("L", &columns, block, &height, &info);
+  if (info != 0) return false;
+  if (below == 0) return true;
+  double* lower = block + columns;  // the rows below the diagonal block
+  dtrsm_("R", "L", "T", "N", &below, &columns, &one, block, &height, lower, &height);
+  const int* rows = f.rows + f.pi[s] + columns;
+  int* local_row = scratch.local_row.data();
+  // The update lower * lower^T, a panel of columns at a time: its diagonal
+  // block by SYRK, the rows under it by GEMM.
+  for (int j0 = 0; j0 < below; j0 += panel_) {
+    const int width = std::min(panel_, below - j0), tall = below - j0, under = tall - width;
+    double* w = scratch.workspace.data();
+    dsyrk_("L", "N", &width, &columns, &one, lower + j0, &height, &zero, w, &tall);
+    if (under > 0)
+      dgemm_("N", "T", &under, &width, &columns, &one, lower + j0 + width, &height, lower + j0,
+             &height, &zero, w + width, &tall);
+    int target = -1, target_height = 0;
+    double* target_block = nullptr;
+    for (int j = j0; j < j0 + width; ++j) {
+      const int c = rows[j];
+      if (supernode_of_[c] != target) {
+        target = supernode_of_[c];
+        target_height = f.pi[target + 1] - f.pi[target];
+        const int* target_rows = f.rows + f.pi[target];
+        for (int i = 0; i < target_height; ++i) local_row[target_rows[i]] = i;
+        target_block =
+            side && side_offset_[target] >= 0 ? side + side_offset_[target] : factor + f.px[target];
+      }
+      double* column = target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
+      const double* update = w + static_cast<std::size_t>(j - j0) * tall;
+      for (int i = j; i < below; ++i) column[local_row[rows[i]]] -= update[i - j0];
+    }
+  }
+  return true;
+}
+
+void SupernodalFactorization::factor_group(int g, double* factor, std::atomic<bool>& failed) {
+  double* side = g == 1 ? side_.data() : nullptr;
+  for (const auto& [begin, end] : split_.groups[g])
+    for (int s = begin; s < end; ++s) {
+      if (failed.load(std::memory_order_relaxed)) return;
+      if (!factor_supernode(s, factor, side, scratch_[g])) {
+        failed.store(true, std::memory_order_relaxed);
+        return;
+      }
+    }
+}
+
+bool SupernodalFactorization::factorize(const double* values, double* factor, int threads) {
   const SupernodalLayout& f = layout_;
   std::fill(factor, factor + entries_, 0.0);
   for (std::size_t q = 0; q < position_.size(); ++q) factor[position_[q]] += values[q];
 
-  const double one = 1, zero = 0;
-  // A supernode's rows below its own columns are later columns, held by
-  // later supernodes: when s is factored, every update to it has been
-  // subtracted.
-  for (int s = 0; s < f.supernodes; ++s) {
-    const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
-    const int below = height - columns;
-    double* block = factor + f.px[s];
-    int info = 0;
-    dpotrf_("L", &columns, block, &height, &info);
-    if (info != 0) return false;
-    if (below == 0) continue;
-    double* lower = block + columns;  // the rows below the diagonal block
-    dtrsm_("R", "L", "T", "N", &below, &columns, &one, block, &height, lower, &height);
-    const int* rows = f.rows + f.pi[s] + columns;
-    // The update lower * lower^T, a panel of columns at a time: its
-    // diagonal block by SYRK, the rows under it by GEMM.
-    for (int j0 = 0; j0 < below; j0 += panel_) {
-      const int width = std::min(panel_, below - j0), tall = below - j0, under = tall - width;
-      double* w = workspace_.data();
-      dsyrk_("L", "N", &width, &columns, &one, lower + j0, &height, &zero, w, &tall);
-      if (under > 0)
-        dgemm_("N", "T", &under, &width, &columns, &one, lower + j0 + width, &height, lower + j0,
-               &height, &zero, w + width, &tall);
-      int target = -1, target_height = 0;
-      double* target_block = nullptr;
-      for (int j = j0; j < j0 + width; ++j) {
-        const int c = rows[j];
-        if (supernode_of_[c] != target) {
-          target = supernode_of_[c];
-          target_height = f.pi[target + 1] - f.pi[target];
-          const int* target_rows = f.rows + f.pi[target];
-          for (int i = 0; i < target_height; ++i) local_row_[target_rows[i]] = i;
-          target_block = factor + f.px[target];
-        }
-        double* column =
-            target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
-        const double* update = w + static_cast<std::size_t>(j - j0) * tall;
-        for (int i = j; i < below; ++i) column[local_row_[rows[i]]] -= update[i - j0];
+  // A supernode's rows below its own columns are later columns, held by its
+  // ancestors: when s is factored, every update to it has been subtracted.
+  if (splits()) {
+    std::fill(side_.begin(), side_.end(), 0.0);
+    std::atomic<bool> failed{false};
+    OneBlasThread one_blas_thread;
+    std::thread helper;
+    if (threads > 1) {
+      try {
+        helper = std::thread([&] { factor_group(1, factor, failed); });
+      } catch (const std::system_error&) {  // no thread to be had: all on this one
       }
     }
+    factor_group(0, factor, failed);
+    if (helper.joinable())
+      helper.join();
+    else
+      factor_group(1, factor, failed);
+    if (failed.load()) return false;
+    one_blas_thread.restore();
+    for (int s : split_.top) {
+      if (side_offset_[s] < 0) continue;
+      double* block = factor + f.px[s];
+      const double* update = side_.data() + side_offset_[s];
+      const std::size_t size =
+          static_cast<std::size_t>(f.super[s + 1] - f.super[s]) * (f.pi[s + 1] - f.pi[s]);
+      for (std::size_t i = 0; i < size; ++i) block[i] += update[i];
+    }
   }
+  for (int s : split_.top)
+    if (!factor_supernode(s, factor, nullptr, scratch_[0])) return false;
   return true;
 }
 

@@ -7,10 +7,21 @@
 // descendant that updates it; on the meshes of bench/scale.sh this one took
 // 0.55 to 0.90 of its time with one BLAS thread, 0.59 to 0.97 with two
 // (bench/README.md, session 18).
+//
+// Where the elimination tree splits (TreeSplit, weighed by flops), two
+// groups of whole subtrees are factored side by side, each BLAS call on one
+// thread, and the supernodes above them (the top) after them, with the
+// BLAS's own threads. Group 1 subtracts its updates of the top into a copy
+// of the top's blocks that starts at zero, added to them after both groups:
+// every entry is the same sum in the same order on one thread or two, so the
+// factor's bits do not depend on the thread count.
 #pragma once
 
-#include "rounded_factor.h"
+#include "elimination_tree.h"
+#include "supernodal_layout.h"
 
+#include <atomic>
+#include <cstddef>
 #include <vector>
 
 namespace shellmorph {
@@ -24,23 +35,55 @@ class SupernodalFactorization {
   //! as it does in the pattern CHOLMOD analyzed. The layout must outlive
   //! this object.
   //! `panel`: columns of an update computed at a time (tests make it small).
+  //! `saved_flops`: the least work a second thread must save for the tree
+  //! to be split (tests make it 0).
   SupernodalFactorization(const SupernodalLayout& layout, std::size_t entries,
                           const std::vector<int>& column_start, const std::vector<int>& row_index,
-                          int panel = 256);
+                          int panel = 256, double saved_flops = kSavedFlops);
 
   //! Writes L of P A P^T = L L^T into `factor` (`entries` doubles, the
-  //! layout's), A's upper triangle given by `values` in pattern order.
+  //! layout's), A's upper triangle given by `values` in pattern order, on up
+  //! to two threads (`threads`; the bits do not depend on it; a thread that
+  //! cannot be started leaves its work to this one).
   //! False if A is not positive definite (`factor` is then unusable).
-  bool factorize(const double* values, double* factor);
+  bool factorize(const double* values, double* factor, int threads = 1);
+
+  //! The tree splits into two groups: factorize() uses a second thread.
+  bool splits() const { return !split_.groups[1].empty(); }
+  //! The estimated share of the serial time on two threads (1 unsplit).
+  double two_thread_share() const { return split_.parallel_work / split_.total_work; }
+  //! Doubles of the top's copy that group 1 updates.
+  std::size_t side_entries() const { return side_.size(); }
+
+  //! A second thread must save this many flops: starting and joining one
+  //! takes about 0.05 ms on the project's machine, some 1e5 flops here.
+  static constexpr double kSavedFlops = 1e6;
 
  private:
+  //! A thread's scratch: a target supernode's rows by row, one panel of an
+  //! update.
+  struct Scratch {
+    std::vector<int> local_row;
+    std::vector<double> workspace;
+  };
+  //! Factors supernode s and subtracts its update from the supernodes
+  //! above it: from `side` (the top's copy) where the target is a top
+  //! supernode and `side` is given, else from `factor`. False if s's
+  //! diagonal block is not positive definite.
+  bool factor_supernode(int s, double* factor, double* side, Scratch& scratch) const;
+  //! Factors group g's subtrees; stops early once `failed` is set, and sets
+  //! it on failure.
+  void factor_group(int g, double* factor, std::atomic<bool>& failed);
+
   SupernodalLayout layout_;
   std::size_t entries_;
   int panel_;
   std::vector<int> position_;      //!< per matrix entry, its index in the factor
   std::vector<int> supernode_of_;  //!< per column of the permuted factor
-  std::vector<int> local_row_;     //!< scratch: a target supernode's rows, by row
-  std::vector<double> workspace_;  //!< one panel of a supernode's update
+  TreeSplit split_;                //!< all in the top where it does not pay
+  std::vector<int> side_offset_;   //!< per top supernode, its block in side_; else -1
+  std::vector<double> side_;       //!< group 1's updates of the top
+  Scratch scratch_[2];             //!< per group (the top uses group 0's)
 };
 
 }  // namespace shellmorph

@@ -5,6 +5,7 @@
 #include "errors.h"
 #include "sparse_cholesky.h"
 
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -158,6 +159,98 @@ TEST(SupernodalFactorization, RejectsAnEntryOutsideTheFactor) {
                SolverError);
   EXPECT_NO_THROW(
       SupernodalFactorization(f, cholesky.factor_entries(), g.column_start, g.row_index));
+}
+
+TEST(SupernodalFactorization, GivesTheSameBitsOnOneThreadOrTwo) {
+  // The elimination tree splits into two groups factored side by side; group
+  // 1's updates of the supernodes above both are summed apart and added after
+  // them, on one thread as on two.
+  const GridMatrix g(9, 5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  std::copy(g.values.begin(), g.values.end(), cholesky.values());
+  ASSERT_TRUE(cholesky.factorize_by_cholmod());
+  const std::vector<double> reference = factor_entries(cholesky);
+  const SupernodalLayout f = cholesky.layout();
+  for (int panel : {7, 256}) {
+    SupernodalFactorization numeric(f, reference.size(), g.column_start, g.row_index, panel);
+    ASSERT_TRUE(numeric.splits()) << "2,187 unknowns save more than a thread costs";
+    EXPECT_LT(numeric.two_thread_share(), 0.8) << "the groups are balanced";
+    EXPECT_GT(numeric.side_entries(), 0u);
+    EXPECT_LT(numeric.side_entries(), reference.size() / 2) << "the top's copy only";
+    std::vector<double> one(reference.size(), -1.0), two(reference.size(), -2.0);
+    ASSERT_TRUE(numeric.factorize(g.values.data(), one.data(), 1)) << panel;
+    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 2)) << panel;
+    EXPECT_TRUE(one == two) << panel;
+    EXPECT_LT(largest_difference(two, reference), 1e-12 * largest(reference)) << panel;
+    // Again, on three threads (two are used): the copy starts from zero.
+    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 3)) << panel;
+    EXPECT_TRUE(one == two) << panel;
+  }
+  // As SparseCholesky runs it.
+  ASSERT_TRUE(cholesky.factorize(1));
+  const std::vector<double> one = factor_entries(cholesky);
+  ASSERT_TRUE(cholesky.factorize(2));
+  EXPECT_TRUE(factor_entries(cholesky) == one);
+}
+
+TEST(SupernodalFactorization, KeepsSmallFactorsOnOneThread) {
+  const GridMatrix g(3);  // 81 unknowns: a thread would cost more than it saves
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  const SupernodalLayout f = cholesky.layout();
+  ASSERT_GT(f.supernodes, 2);
+  const SupernodalFactorization numeric(f, cholesky.factor_entries(), g.column_start, g.row_index);
+  EXPECT_FALSE(numeric.splits());
+  EXPECT_EQ(numeric.two_thread_share(), 1);
+  EXPECT_EQ(numeric.side_entries(), 0u);
+  // Unless told that any saving pays.
+  EXPECT_TRUE(
+      SupernodalFactorization(f, cholesky.factor_entries(), g.column_start, g.row_index, 256, 0)
+          .splits());
+}
+
+TEST(SupernodalFactorization, RefusesANegativePivotInEitherGroupOrTheTop) {
+  // A negative diagonal entry in each supernode in turn: in group 0, group 1
+  // or the top, on one thread or two, the factorization fails, and the next
+  // one, of a valid matrix, is the same as ever.
+  GridMatrix g(5, 11);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  const SupernodalLayout f = cholesky.layout();
+  SupernodalFactorization numeric(f, cholesky.factor_entries(), g.column_start, g.row_index, 256,
+                                  0);
+  ASSERT_TRUE(numeric.splits());
+  std::vector<double> reference(cholesky.factor_entries()), x(reference.size());
+  ASSERT_TRUE(numeric.factorize(g.values.data(), reference.data(), 2));
+  for (int s = 0; s < f.supernodes; ++s) {
+    const int column = f.perm[f.super[s]];  // in A's numbering
+    double& diagonal = g.values[g.column_start[column + 1] - 1];
+    const double kept = diagonal;
+    diagonal = -1;
+    for (int threads : {1, 2})
+      EXPECT_FALSE(numeric.factorize(g.values.data(), x.data(), threads)) << s;
+    diagonal = kept;
+    ASSERT_TRUE(numeric.factorize(g.values.data(), x.data(), 2)) << s;
+    EXPECT_TRUE(x == reference) << s;
+  }
+}
+
+TEST(SupernodalFactorization, LeavesOpenBlasThreadCountAsItWas) {
+  // Each group's BLAS calls run on one thread; the top's, and everyone
+  // else's afterwards, with the count the process had.
+  auto get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  auto set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  ASSERT_TRUE(get && set) << "the BLAS in the process is not OpenBLAS (scripts/install-deps.sh)";
+  const int before = get();
+  set(2);
+  GridMatrix g(6);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  std::copy(g.values.begin(), g.values.end(), cholesky.values());
+  ASSERT_TRUE(cholesky.factorize(2));
+  EXPECT_EQ(get(), 2);
+  g.values.back() = -1;  // and when it fails
+  std::copy(g.values.begin(), g.values.end(), cholesky.values());
+  EXPECT_FALSE(cholesky.factorize(2));
+  EXPECT_EQ(get(), 2);
+  set(before);
 }
 
 }  // namespace
