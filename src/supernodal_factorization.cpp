@@ -96,22 +96,23 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
 
   split_ = split_elimination_tree(f, flops);
   if (split_.splits() && !(split_.saved_work() > saved_flops)) split_ = unsplit_tree(f.supernodes);
-  // The top's copy: the blocks of the top supernodes that group 1 updates.
-  side_offset_.assign(f.supernodes, -1);
-  std::vector<bool> in_top(f.supernodes, false), updated(f.supernodes, false);
-  for (int s : split_.top) in_top[s] = true;
-  for (const auto& [begin, end] : split_.groups[1])
-    for (int s = begin; s < end; ++s)
-      for (int i = f.pi[s] + (f.super[s + 1] - f.super[s]); i < f.pi[s + 1]; ++i) {
-        const int target = supernode_of_[f.rows[i]];
-        if (in_top[target]) updated[target] = true;
-      }
+  // The copy: the top's columns that both groups update. A column only one
+  // group updates is subtracted from in place, in the same order on one
+  // thread or two.
+  side_column_.assign(n, -1);
+  std::vector<unsigned char> updated_by(n, 0);  // per column: bit g for group g
+  for (int g = 0; g < 2; ++g)
+    for (const auto& [begin, end] : split_.groups[g])
+      for (int s = begin; s < end; ++s)
+        for (int i = f.pi[s] + (f.super[s + 1] - f.super[s]); i < f.pi[s + 1]; ++i)
+          updated_by[f.rows[i]] |= 1 << g;
   std::size_t side = 0;
   for (int s : split_.top)
-    if (updated[s]) {
-      side_offset_[s] = static_cast<int>(side);
-      side += static_cast<std::size_t>(f.super[s + 1] - f.super[s]) * (f.pi[s + 1] - f.pi[s]);
-    }
+    for (int k = f.super[s]; k < f.super[s + 1]; ++k)
+      if (updated_by[k] == 3) {
+        side_column_[k] = static_cast<long long>(side);
+        side += f.pi[s + 1] - f.pi[s];
+      }
   side_.resize(side);
 
   position_.resize(row_index.size());
@@ -165,10 +166,12 @@ bool SupernodalFactorization::factor_supernode(int s, double* factor, double* si
         target_height = f.pi[target + 1] - f.pi[target];
         const int* target_rows = f.rows + f.pi[target];
         for (int i = 0; i < target_height; ++i) local_row[target_rows[i]] = i;
-        target_block =
-            side && side_offset_[target] >= 0 ? side + side_offset_[target] : factor + f.px[target];
+        target_block = factor + f.px[target];
       }
-      double* column = target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
+      double* column =
+          side && side_column_[c] >= 0
+              ? side + side_column_[c]
+              : target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
       const double* update = w + static_cast<std::size_t>(j - j0) * tall;
       for (int i = j; i < below; ++i) column[local_row[rows[i]]] -= update[i - j0];
     }
@@ -214,12 +217,13 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
     if (failed.load()) return false;
     one_blas_thread.restore();
     for (int s : split_.top) {
-      if (side_offset_[s] < 0) continue;
-      double* block = factor + f.px[s];
-      const double* update = side_.data() + side_offset_[s];
-      const std::size_t size =
-          static_cast<std::size_t>(f.super[s + 1] - f.super[s]) * (f.pi[s + 1] - f.pi[s]);
-      for (std::size_t i = 0; i < size; ++i) block[i] += update[i];
+      const int height = f.pi[s + 1] - f.pi[s];
+      for (int k = f.super[s]; k < f.super[s + 1]; ++k) {
+        if (side_column_[k] < 0) continue;
+        double* column = factor + f.px[s] + static_cast<std::size_t>(k - f.super[s]) * height;
+        const double* update = side_.data() + side_column_[k];
+        for (int i = 0; i < height; ++i) column[i] += update[i];
+      }
     }
   }
   for (int s : split_.top)

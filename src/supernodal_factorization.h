@@ -11,10 +11,11 @@
 // Where the elimination tree splits (TreeSplit, weighed by flops), two
 // groups of whole subtrees are factored side by side, each BLAS call on one
 // thread, and the supernodes above them (the top) after them, with the
-// BLAS's own threads. Group 1 subtracts its updates of the top into a copy
-// of the top's blocks that starts at zero, added to them after both groups:
-// every entry is the same sum in the same order on one thread or two, so the
-// factor's bits do not depend on the thread count.
+// BLAS's own threads. Where both groups update a column of the top, group 1
+// subtracts its updates from a copy of that column that starts at zero,
+// added to it after both groups: every entry is the same sum in the same
+// order on one thread or two, so the factor's bits do not depend on the
+// thread count.
 #pragma once
 
 #include "elimination_tree.h"
@@ -52,7 +53,7 @@ class SupernodalFactorization {
   bool splits() const { return !split_.groups[1].empty(); }
   //! The estimated share of the serial time on two threads (1 unsplit).
   double two_thread_share() const { return split_.parallel_work / split_.total_work; }
-  //! Doubles of the top's copy that group 1 updates.
+  //! Doubles of the copy of the top's columns that both groups update.
   std::size_t side_entries() const { return side_.size(); }
 
   //! A second thread must save this many flops: starting and joining one
@@ -67,8 +68,8 @@ class SupernodalFactorization {
     std::vector<double> workspace;
   };
   //! Factors supernode s and subtracts its update from the supernodes
-  //! above it: from `side` (the top's copy) where the target is a top
-  //! supernode and `side` is given, else from `factor`. False if s's
+  //! above it: from `side` (the copy) in the columns that have one there
+  //! when `side` is given, else from `factor`. False if s's
   //! diagonal block is not positive definite.
   bool factor_supernode(int s, double* factor, double* side, Scratch& scratch) const;
   //! Factors group g's subtrees; stops early once `failed` is set, and sets
@@ -78,12 +79,12 @@ class SupernodalFactorization {
   SupernodalLayout layout_;
   std::size_t entries_;
   int panel_;
-  std::vector<int> position_;      //!< per matrix entry, its index in the factor
-  std::vector<int> supernode_of_;  //!< per column of the permuted factor
-  TreeSplit split_;                //!< all in the top where it does not pay
-  std::vector<int> side_offset_;   //!< per top supernode, its block in side_; else -1
-  std::vector<double> side_;       //!< group 1's updates of the top
-  Scratch scratch_[2];             //!< per group (the top uses group 0's)
+  std::vector<int> position_;           //!< per matrix entry, its index in the factor
+  std::vector<int> supernode_of_;       //!< per column of the permuted factor
+  TreeSplit split_;                     //!< all in the top where it does not pay
+  std::vector<long long> side_column_;  //!< per column, its copy in side_; else -1
+  std::vector<double> side_;            //!< group 1's updates of the copied columns
+  Scratch scratch_[2];                  //!< per group (the top uses group 0's)
 };
 
 }  // namespace shellmorph
