@@ -1,10 +1,10 @@
 #include "sparse_cholesky.h"
 
 #include "errors.h"
+#include "runtime_setting.h"
 #include "supernodal_factorization.h"
 
 #include <cholmod.h>
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <string>
@@ -20,7 +20,7 @@ namespace {
 //! one factorization of the twisted camel's normal equations (9,770
 //! vertices) took 0.21-0.24 s with them and 0.062 s with the regions made
 //! inactive (0.070 s with 2 threads). The numeric factorizations are now
-//! SupernodalFactorization's, whose parallelism is the BLAS's
+//! SupernodalFactorization's, whose parallelism is its own and the BLAS's
 //! (OPENBLAS_NUM_THREADS); the guard covers CHOLMOD's analysis and solves.
 //! The OpenMP runtime is the one CHOLMOD was linked with, found at run time;
 //! without one there is nothing to do. The setting is restored afterwards,
@@ -30,33 +30,15 @@ namespace {
 //! saved value.
 class SerialOpenMpRegions {
  public:
-  SerialOpenMpRegions() {
-    if (!runtime().set) return;
-    saved_ = runtime().get();
-    runtime().set(0);
-  }
-  ~SerialOpenMpRegions() {
-    if (runtime().set) runtime().set(saved_);
-  }
-  SerialOpenMpRegions(const SerialOpenMpRegions&) = delete;
-  SerialOpenMpRegions& operator=(const SerialOpenMpRegions&) = delete;
+  SerialOpenMpRegions() : held_(runtime(), 0) {}
 
  private:
-  struct Runtime {
-    int (*get)() = nullptr;
-    void (*set)(int) = nullptr;
-  };
-  static const Runtime& runtime() {
-    static const Runtime found = [] {
-      Runtime r;
-      r.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels"));
-      r.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
-      if (!r.get || !r.set) r = Runtime();
-      return r;
-    }();
+  static const RuntimeSetting& runtime() {
+    static const RuntimeSetting found =
+        RuntimeSetting::find("omp_get_max_active_levels", "omp_set_max_active_levels");
     return found;
   }
-  int saved_ = 0;
+  HeldSetting held_;
 };
 
 }  // namespace

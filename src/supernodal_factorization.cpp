@@ -1,13 +1,12 @@
 #include "supernodal_factorization.h"
 
 #include "errors.h"
+#include "runtime_setting.h"
 
 #include <algorithm>
 #include <string>
 #include <system_error>
 #include <thread>
-
-#include <dlfcn.h>
 
 // The BLAS and LAPACK of the process (OpenBLAS, which CHOLMOD uses too),
 // called as CHOLMOD calls them: the Fortran interface, no string lengths.
@@ -26,44 +25,17 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
 namespace shellmorph {
 namespace {
 
-//! Holds OpenBLAS to one thread for its lifetime, or until restore(): the
-//! two groups' calls run side by side, and OpenBLAS's own threads, shared by
-//! both, made the camel's factorization 2.4 times slower instead of faster
-//! (bench/README.md, session 19). OpenBLAS is found at run time; another
-//! BLAS has no count to set. Process-wide, like CHOLMOD's OpenMP guard
-//! (sparse_cholesky.cpp): shellmorph factors on one thread at a time.
-class OneBlasThread {
- public:
-  OneBlasThread() {
-    if (!api().set) return;
-    saved_ = api().get();
-    if (saved_ != 1) api().set(1);
-  }
-  ~OneBlasThread() { restore(); }
-  OneBlasThread(const OneBlasThread&) = delete;
-  OneBlasThread& operator=(const OneBlasThread&) = delete;
-  void restore() {
-    if (api().set && saved_ != 1) api().set(saved_);
-    saved_ = 1;
-  }
-
- private:
-  struct Api {
-    int (*get)() = nullptr;
-    void (*set)(int) = nullptr;
-  };
-  static const Api& api() {
-    static const Api found = [] {
-      Api a;
-      a.get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-      a.set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-      if (!a.get || !a.set) a = Api();
-      return a;
-    }();
-    return found;
-  }
-  int saved_ = 1;
-};
+//! OpenBLAS's thread count, held at 1 while the two groups' calls run side
+//! by side: OpenBLAS's own threads, shared by both, made the camel's
+//! factorization 2.4 times slower instead of faster (bench/README.md,
+//! session 19). Another BLAS has no count to set. Process-wide, like
+//! CHOLMOD's OpenMP guard (sparse_cholesky.cpp): shellmorph factors on one
+//! thread at a time.
+const RuntimeSetting& openblas_threads() {
+  static const RuntimeSetting found =
+      RuntimeSetting::find("openblas_get_num_threads", "openblas_set_num_threads");
+  return found;
+}
 
 }  // namespace
 
@@ -201,7 +173,7 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
   if (splits()) {
     std::fill(side_.begin(), side_.end(), 0.0);
     std::atomic<bool> failed{false};
-    OneBlasThread one_blas_thread;
+    HeldSetting one_blas_thread(openblas_threads(), 1);
     std::thread helper;
     if (threads > 1) {
       try {

@@ -3,8 +3,8 @@
 #include "sparse_cholesky.h"
 
 #include "errors.h"
+#include "runtime_setting.h"
 
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -198,9 +198,11 @@ TEST(SparseCholesky, LeavesTheProcessOpenMpSettingAsItWas) {
   // CHOLMOD's OpenMP regions run with one thread during its calls
   // (sparse_cholesky.cpp); other OpenMP users in the process keep their
   // nesting limit. Debian's CHOLMOD brings libgomp into the process.
-  auto get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels"));
-  auto set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
-  ASSERT_TRUE(get && set) << "no OpenMP runtime in the process (CHOLMOD built without OpenMP?)";
+  const RuntimeSetting levels =
+      RuntimeSetting::find("omp_get_max_active_levels", "omp_set_max_active_levels");
+  ASSERT_TRUE(levels.found()) << "no OpenMP runtime in the process (CHOLMOD built without OpenMP?)";
+  auto get = levels.get;
+  auto set = levels.set;
   const int before = get();
   set(1);
   const Tridiagonal t(200, 4.0, -1.0);

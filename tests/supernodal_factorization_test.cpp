@@ -3,9 +3,9 @@
 #include "supernodal_factorization.h"
 
 #include "errors.h"
+#include "runtime_setting.h"
 #include "sparse_cholesky.h"
 
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -236,9 +236,12 @@ TEST(SupernodalFactorization, RefusesANegativePivotInEitherGroupOrTheTop) {
 TEST(SupernodalFactorization, LeavesOpenBlasThreadCountAsItWas) {
   // Each group's BLAS calls run on one thread; the top's, and everyone
   // else's afterwards, with the count the process had.
-  auto get = reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
-  auto set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-  ASSERT_TRUE(get && set) << "the BLAS in the process is not OpenBLAS (scripts/install-deps.sh)";
+  const RuntimeSetting threads =
+      RuntimeSetting::find("openblas_get_num_threads", "openblas_set_num_threads");
+  ASSERT_TRUE(threads.found())
+      << "the BLAS in the process is not OpenBLAS (scripts/install-deps.sh)";
+  auto get = threads.get;
+  auto set = threads.set;
   const int before = get();
   set(2);
   GridMatrix g(6);
