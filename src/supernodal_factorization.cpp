@@ -87,7 +87,7 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
       }
   side_.resize(side);
 
-  position_.resize(row_index.size());
+  by_position_.resize(row_index.size());
   for (int j = 0; j < n; ++j) {
     for (int q = column_start[j]; q < column_start[j + 1]; ++q) {
       int r = permuted[row_index[q]], c = permuted[j];
@@ -100,9 +100,11 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
       if (found == first + height || *found != r)
         throw SolverError("internal: entry (" + std::to_string(row_index[q]) + ", " +
                           std::to_string(j) + ") of the normal equations is outside the factor");
-      position_[q] = f.px[s] + (c - f.super[s]) * height + static_cast<int>(found - first);
+      by_position_[q] = {f.px[s] + (c - f.super[s]) * height + static_cast<int>(found - first), q};
     }
   }
+  std::sort(by_position_.begin(), by_position_.end(),
+            [](const Entry& a, const Entry& b) { return a.position < b.position; });
 }
 
 bool SupernodalFactorization::factor_supernode(int s, double* factor, double* side,
@@ -151,9 +153,21 @@ bool SupernodalFactorization::factor_supernode(int s, double* factor, double* si
   return true;
 }
 
-void SupernodalFactorization::factor_group(int g, double* factor, std::atomic<bool>& failed) {
+void SupernodalFactorization::fill(int begin, int end, const double* values, double* factor) const {
+  const int first = layout_.px[begin], last = layout_.px[end];
+  std::fill(factor + first, factor + last, 0.0);
+  auto e = std::lower_bound(by_position_.begin(), by_position_.end(), first,
+                            [](const Entry& a, int position) { return a.position < position; });
+  for (; e != by_position_.end() && e->position < last; ++e) factor[e->position] = values[e->index];
+}
+
+void SupernodalFactorization::factor_group(int g, const double* values, double* factor,
+                                           std::atomic<bool>& failed) {
   double* side = g == 1 ? side_.data() : nullptr;
-  for (const auto& [begin, end] : split_.groups[g])
+  if (side) std::fill(side_.begin(), side_.end(), 0.0);
+  // A group's subtrees update only themselves and the top.
+  for (const auto& [begin, end] : split_.groups[g]) {
+    fill(begin, end, values, factor);
     for (int s = begin; s < end; ++s) {
       if (failed.load(std::memory_order_relaxed)) return;
       if (!factor_supernode(s, factor, side, scratch_[g])) {
@@ -161,31 +175,38 @@ void SupernodalFactorization::factor_group(int g, double* factor, std::atomic<bo
         return;
       }
     }
+  }
 }
 
 bool SupernodalFactorization::factorize(const double* values, double* factor, int threads) {
   const SupernodalLayout& f = layout_;
-  std::fill(factor, factor + entries_, 0.0);
-  for (std::size_t q = 0; q < position_.size(); ++q) factor[position_[q]] += values[q];
+  // The matrix into the factor's pattern, zero elsewhere: the top's
+  // supernodes (runs of consecutive ones at a time) here, each group's by
+  // the thread that factors it, before its first update.
+  std::fill(factor + f.px[f.supernodes], factor + entries_, 0.0);  // beyond the blocks, if any
+  const std::vector<int>& top = split_.top;
+  for (std::size_t i = 0, j = 0; i < top.size(); i = j) {
+    for (j = i + 1; j < top.size() && top[j] == top[j - 1] + 1;) ++j;
+    fill(top[i], top[j - 1] + 1, values, factor);
+  }
 
   // A supernode's rows below its own columns are later columns, held by its
   // ancestors: when s is factored, every update to it has been subtracted.
   if (splits()) {
-    std::fill(side_.begin(), side_.end(), 0.0);
     std::atomic<bool> failed{false};
     HeldSetting one_blas_thread(openblas_threads(), 1);
     std::thread helper;
     if (threads > 1) {
       try {
-        helper = std::thread([&] { factor_group(1, factor, failed); });
+        helper = std::thread([&] { factor_group(1, values, factor, failed); });
       } catch (const std::system_error&) {  // no thread to be had: all on this one
       }
     }
-    factor_group(0, factor, failed);
+    factor_group(0, values, factor, failed);
     if (helper.joinable())
       helper.join();
     else
-      factor_group(1, factor, failed);
+      factor_group(1, values, factor, failed);
     if (failed.load()) return false;
     one_blas_thread.restore();
     for (int s : split_.top) {
@@ -198,7 +219,7 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
       }
     }
   }
-  for (int s : split_.top)
+  for (int s : top)
     if (!factor_supernode(s, factor, nullptr, scratch_[0])) return false;
   return true;
 }

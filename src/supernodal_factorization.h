@@ -72,14 +72,21 @@ class SupernodalFactorization {
   //! when `side` is given, else from `factor`. False if s's
   //! diagonal block is not positive definite.
   bool factor_supernode(int s, double* factor, double* side, Scratch& scratch) const;
-  //! Factors group g's subtrees; stops early once `failed` is set, and sets
-  //! it on failure.
-  void factor_group(int g, double* factor, std::atomic<bool>& failed);
+  //! Writes the matrix entries of supernodes [begin, end) into their
+  //! blocks of `factor`, zero where the matrix has none.
+  void fill(int begin, int end, const double* values, double* factor) const;
+  //! Fills and factors group g's subtrees; stops early once `failed` is
+  //! set, and sets it on failure.
+  void factor_group(int g, const double* values, double* factor, std::atomic<bool>& failed);
 
   SupernodalLayout layout_;
   std::size_t entries_;
   int panel_;
-  std::vector<int> position_;           //!< per matrix entry, its index in the factor
+  struct Entry {
+    int position;  //!< in the factor
+    int index;     //!< in the matrix's values
+  };
+  std::vector<Entry> by_position_;      //!< the matrix's entries, by position
   std::vector<int> supernode_of_;       //!< per column of the permuted factor
   TreeSplit split_;                     //!< all in the top where it does not pay
   std::vector<long long> side_column_;  //!< per column, its copy in side_; else -1
