@@ -61,13 +61,12 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
     flops[s] =
         columns * columns * columns / 3 + below * columns * (columns + below) + 2.0 * below * below;
   }
-  for (Scratch& scratch : scratch_) {
-    scratch.workspace.resize(workspace);
-    scratch.local_row.assign(n, -1);
-  }
-
   split_ = split_elimination_tree(f, flops);
   if (split_.splits() && !(split_.saved_work() > saved_flops)) split_ = unsplit_tree(f.supernodes);
+  for (int g = 0; g < (splits() ? 2 : 1); ++g) {
+    scratch_[g].workspace.resize(workspace);
+    scratch_[g].local_row.assign(n, -1);
+  }
   // The copy: the top's columns that both groups update. A column only one
   // group updates is subtracted from in place, in the same order on one
   // thread or two.

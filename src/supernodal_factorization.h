@@ -57,7 +57,8 @@ class SupernodalFactorization {
   std::size_t side_entries() const { return side_.size(); }
 
   //! A second thread must save this many flops: starting and joining one
-  //! takes about 0.05 ms on the project's machine, some 1e5 flops here.
+  //! takes about 0.05 ms on the project's machine, the time of some 2e5
+  //! flops of these BLAS calls on one core.
   static constexpr double kSavedFlops = 1e6;
 
  private:
@@ -91,7 +92,7 @@ class SupernodalFactorization {
   TreeSplit split_;                     //!< all in the top where it does not pay
   std::vector<long long> side_column_;  //!< per column, its copy in side_; else -1
   std::vector<double> side_;            //!< group 1's updates of the copied columns
-  Scratch scratch_[2];                  //!< per group (the top uses group 0's)
+  Scratch scratch_[2];  //!< per group (the top uses group 0's; group 1's unsplit: none)
 };
 
 }  // namespace shellmorph
