@@ -48,4 +48,13 @@ class HeldSetting {
   bool changed_ = false;
 };
 
+//! OpenBLAS's thread count. shellmorph holds it at 1 while it factors and
+//! solves (supernodal_factorization.cpp, sparse_cholesky.cpp): its own
+//! threads do the sharing, and the count changes how OpenBLAS rounds.
+inline const RuntimeSetting& openblas_threads() {
+  static const RuntimeSetting found =
+      RuntimeSetting::find("openblas_get_num_threads", "openblas_set_num_threads");
+  return found;
+}
+
 }  // namespace shellmorph

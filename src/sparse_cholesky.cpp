@@ -149,6 +149,7 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
   if (b == nullptr) throw SolverError("cannot allocate a right-hand side");
   Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(b->x), size_, rhs.cols()) = rhs;
   const SerialOpenMpRegions serial;
+  const HeldSetting one_blas_thread(openblas_threads(), 1);  // the same bits for any count
   cholmod_dense* x = cholmod_solve(CHOLMOD_A, cholmod_->factor, b, &c);
   cholmod_free_dense(&b, &c);
   if (x == nullptr) throw SolverError("CHOLMOD could not solve the normal equations");

@@ -23,28 +23,13 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
 }
 
 namespace shellmorph {
-namespace {
-
-//! OpenBLAS's thread count, held at 1 while the two groups' calls run side
-//! by side: OpenBLAS's own threads, shared by both, made the camel's
-//! factorization 2.4 times slower instead of faster (bench/README.md,
-//! session 19). Another BLAS has no count to set. Process-wide, like
-//! CHOLMOD's OpenMP guard (sparse_cholesky.cpp): shellmorph factors on one
-//! thread at a time.
-const RuntimeSetting& openblas_threads() {
-  static const RuntimeSetting found =
-      RuntimeSetting::find("openblas_get_num_threads", "openblas_set_num_threads");
-  return found;
-}
-
-}  // namespace
 
 SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
                                                  std::size_t entries,
                                                  const std::vector<int>& column_start,
                                                  const std::vector<int>& row_index, int panel,
-                                                 double saved_flops)
-    : layout_(layout), entries_(entries), panel_(std::max(1, panel)) {
+                                                 double saved_flops, int tile)
+    : layout_(layout), entries_(entries), panel_(std::max(1, panel)), tile_(std::max(1, tile)) {
   const SupernodalLayout& f = layout_;
   const int n = f.size;
   std::vector<int> permuted(n);  // row k of A is row permuted[k] of P A P^T
@@ -109,7 +94,7 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
 bool SupernodalFactorization::factor_supernode(int s, double* factor, double* side,
                                                Scratch& scratch) const {
   const SupernodalLayout& f = layout_;
-  const double one = 1, zero = 0;
+  const double one = 1;
   const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
   const int below = height - columns;
   double* block = factor + f.px[s];
@@ -117,39 +102,114 @@ bool SupernodalFactorization::factor_supernode(int s, double* factor, double* si
   dpotrf_("L", &columns, block, &height, &info);
   if (info != 0) return false;
   if (below == 0) return true;
-  double* lower = block + columns;  // the rows below the diagonal block
-  dtrsm_("R", "L", "T", "N", &below, &columns, &one, block, &height, lower, &height);
+  dtrsm_("R", "L", "T", "N", &below, &columns, &one, block, &height, block + columns, &height);
+  for (int j0 = 0; j0 < below; j0 += panel_) update_panel(s, j0, factor, side, scratch);
+  return true;
+}
+
+// The update lower * lower^T of the rows below s's own columns, in columns
+// j0 .. j0 + panel of it: its diagonal block by SYRK, the rows under it by
+// GEMM, scattered into the supernodes that hold those columns. Panels write
+// disjoint columns.
+void SupernodalFactorization::update_panel(int s, int j0, double* factor, double* side,
+                                           Scratch& scratch) const {
+  const SupernodalLayout& f = layout_;
+  const double one = 1, zero = 0;
+  const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
+  const int below = height - columns;
+  const double* lower = factor + f.px[s] + columns;  // the rows below the diagonal block
   const int* rows = f.rows + f.pi[s] + columns;
   int* local_row = scratch.local_row.data();
-  // The update lower * lower^T, a panel of columns at a time: its diagonal
-  // block by SYRK, the rows under it by GEMM.
-  for (int j0 = 0; j0 < below; j0 += panel_) {
-    const int width = std::min(panel_, below - j0), tall = below - j0, under = tall - width;
-    double* w = scratch.workspace.data();
-    dsyrk_("L", "N", &width, &columns, &one, lower + j0, &height, &zero, w, &tall);
-    if (under > 0)
-      dgemm_("N", "T", &under, &width, &columns, &one, lower + j0 + width, &height, lower + j0,
-             &height, &zero, w + width, &tall);
-    int target = -1, target_height = 0;
-    double* target_block = nullptr;
-    for (int j = j0; j < j0 + width; ++j) {
-      const int c = rows[j];
-      if (supernode_of_[c] != target) {
-        target = supernode_of_[c];
-        target_height = f.pi[target + 1] - f.pi[target];
-        const int* target_rows = f.rows + f.pi[target];
-        for (int i = 0; i < target_height; ++i) local_row[target_rows[i]] = i;
-        target_block = factor + f.px[target];
-      }
-      double* column =
-          side && side_column_[c] >= 0
-              ? side + side_column_[c]
-              : target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
-      const double* update = w + static_cast<std::size_t>(j - j0) * tall;
-      for (int i = j; i < below; ++i) column[local_row[rows[i]]] -= update[i - j0];
+  const int width = std::min(panel_, below - j0), tall = below - j0, under = tall - width;
+  double* w = scratch.workspace.data();
+  dsyrk_("L", "N", &width, &columns, &one, lower + j0, &height, &zero, w, &tall);
+  if (under > 0)
+    dgemm_("N", "T", &under, &width, &columns, &one, lower + j0 + width, &height, lower + j0,
+           &height, &zero, w + width, &tall);
+  int target = -1, target_height = 0;
+  double* target_block = nullptr;
+  for (int j = j0; j < j0 + width; ++j) {
+    const int c = rows[j];
+    if (supernode_of_[c] != target) {
+      target = supernode_of_[c];
+      target_height = f.pi[target + 1] - f.pi[target];
+      const int* target_rows = f.rows + f.pi[target];
+      for (int i = 0; i < target_height; ++i) local_row[target_rows[i]] = i;
+      target_block = factor + f.px[target];
     }
+    double* column =
+        side && side_column_[c] >= 0
+            ? side + side_column_[c]
+            : target_block + static_cast<std::size_t>(c - f.super[target]) * target_height;
+    const double* update = w + static_cast<std::size_t>(j - j0) * tall;
+    for (int i = j; i < below; ++i) column[local_row[rows[i]]] -= update[i - j0];
   }
+}
+
+// A top supernode as a tall dense block of `height` rows and `columns`
+// columns, in tiles of tile_ rows and columns: per column of tiles, the diagonal tile by
+// POTRF, the rows under it by TRSM a tile of rows at a time, and the columns
+// of tiles to its right by SYRK and GEMM, a column of tiles at a time; then
+// the supernodes above by update_panel. Every call is the same whatever the
+// thread count, each task writes its own rows or columns, and the tasks of a
+// step run side by side, so the bits do not depend on the thread count.
+bool SupernodalFactorization::factor_top_supernode(int s, double* factor, int threads) {
+  const SupernodalLayout& f = layout_;
+  const double one = 1, minus_one = -1;
+  const int columns = f.super[s + 1] - f.super[s], height = f.pi[s + 1] - f.pi[s];
+  const int below = height - columns;
+  double* block = factor + f.px[s];
+  auto at = [&](int row, int column) {
+    return block + static_cast<std::size_t>(column) * height + row;
+  };
+  // A thread for the big ones only: what it saves must pay for starting it.
+  const double flops = static_cast<double>(columns) * columns * (columns / 3.0 + below) +
+                       static_cast<double>(below) * below * columns;
+  const int workers = flops > kSavedFlops && splits() ? std::min(threads, 2) : 1;
+  for (int k0 = 0; k0 < columns; k0 += tile_) {
+    const int w = std::min(tile_, columns - k0), first = k0 + w;
+    int info = 0;
+    dpotrf_("L", &w, at(k0, k0), &height, &info);
+    if (info != 0) return false;
+    const int rest = height - first;
+    if (rest == 0) break;
+    run_tasks((rest + tile_ - 1) / tile_, workers, [&](int t, Scratch&) {
+      const int r0 = first + t * tile_, m = std::min(tile_, height - r0);
+      dtrsm_("R", "L", "T", "N", &m, &w, &one, at(k0, k0), &height, at(r0, k0), &height);
+    });
+    const int right = columns - first;  // this supernode's columns still to update
+    run_tasks((right + tile_ - 1) / tile_, workers, [&](int t, Scratch&) {
+      const int j0 = first + t * tile_, n = std::min(tile_, columns - j0), m = height - j0 - n;
+      dsyrk_("L", "N", &n, &w, &minus_one, at(j0, k0), &height, &one, at(j0, j0), &height);
+      if (m > 0)
+        dgemm_("N", "T", &m, &n, &w, &minus_one, at(j0 + n, k0), &height, at(j0, k0), &height, &one,
+               at(j0 + n, j0), &height);
+    });
+  }
+  if (below > 0)
+    run_tasks((below + panel_ - 1) / panel_, workers, [&](int t, Scratch& scratch) {
+      update_panel(s, t * panel_, factor, nullptr, scratch);
+    });
   return true;
+}
+
+template <typename Task>
+void SupernodalFactorization::run_tasks(int count, int workers, const Task& task) {
+  if (workers < 2 || count < 2) {
+    for (int t = 0; t < count; ++t) task(t, scratch_[0]);
+    return;
+  }
+  std::atomic<int> next{0};
+  auto work = [&](Scratch& scratch) {
+    for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < count;) task(t, scratch);
+  };
+  std::thread helper;
+  try {
+    helper = std::thread([&] { work(scratch_[1]); });
+  } catch (const std::system_error&) {  // no thread to be had: all on this one
+  }
+  work(scratch_[0]);
+  if (helper.joinable()) helper.join();
 }
 
 void SupernodalFactorization::fill(int begin, int end, const double* values, double* factor) const {
@@ -191,9 +251,13 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
 
   // A supernode's rows below its own columns are later columns, held by its
   // ancestors: when s is factored, every update to it has been subtracted.
+  // OpenBLAS on one thread throughout: the threads are shellmorph's. Its
+  // own, shared by both groups, made the camel's factorization 2.4 times
+  // slower (bench/README.md, session 19), and their count would change the
+  // rounding.
+  const HeldSetting one_blas_thread(openblas_threads(), 1);
   if (splits()) {
     std::atomic<bool> failed{false};
-    HeldSetting one_blas_thread(openblas_threads(), 1);
     std::thread helper;
     if (threads > 1) {
       try {
@@ -207,7 +271,6 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
     else
       factor_group(1, values, factor, failed);
     if (failed.load()) return false;
-    one_blas_thread.restore();
     for (int s : split_.top) {
       const int height = f.pi[s + 1] - f.pi[s];
       for (int k = f.super[s]; k < f.super[s + 1]; ++k) {
@@ -219,7 +282,7 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
     }
   }
   for (int s : top)
-    if (!factor_supernode(s, factor, nullptr, scratch_[0])) return false;
+    if (!factor_top_supernode(s, factor, threads)) return false;
   return true;
 }
 

@@ -9,9 +9,11 @@
 // (bench/README.md, session 18).
 //
 // Where the elimination tree splits (TreeSplit, weighed by flops), two
-// groups of whole subtrees are factored side by side, each BLAS call on one
-// thread, and the supernodes above them (the top) after them, with the
-// BLAS's own threads. Where both groups update a column of the top, group 1
+// groups of whole subtrees are factored side by side, and the supernodes
+// above them (the top) after them, each in tiles whose BLAS calls the two
+// threads share; every BLAS call runs on one thread (OpenBLAS is held at
+// one), so OPENBLAS_NUM_THREADS does not change the factor. Where both
+// groups update a column of the top, group 1
 // subtracts its updates from a copy of that column that starts at zero,
 // added to it after both groups: every entry is the same sum in the same
 // order on one thread or two, so the factor's bits do not depend on the
@@ -37,10 +39,11 @@ class SupernodalFactorization {
   //! this object.
   //! `panel`: columns of an update computed at a time (tests make it small).
   //! `saved_flops`: the least work a second thread must save for the tree
-  //! to be split (tests make it 0).
+  //! to be split (tests make it 0). `tile`: rows and columns of a tile of a
+  //! top supernode (tests make it small).
   SupernodalFactorization(const SupernodalLayout& layout, std::size_t entries,
                           const std::vector<int>& column_start, const std::vector<int>& row_index,
-                          int panel = 256, double saved_flops = kSavedFlops);
+                          int panel = 256, double saved_flops = kSavedFlops, int tile = 256);
 
   //! Writes L of P A P^T = L L^T into `factor` (`entries` doubles, the
   //! layout's), A's upper triangle given by `values` in pattern order, on up
@@ -73,6 +76,15 @@ class SupernodalFactorization {
   //! when `side` is given, else from `factor`. False if s's
   //! diagonal block is not positive definite.
   bool factor_supernode(int s, double* factor, double* side, Scratch& scratch) const;
+  //! Subtracts panel j0's part of supernode s's update (factor_supernode).
+  void update_panel(int s, int j0, double* factor, double* side, Scratch& scratch) const;
+  //! Factors top supernode s in tiles, on up to two threads; false as
+  //! factor_supernode.
+  bool factor_top_supernode(int s, double* factor, int threads);
+  //! Runs task(t, scratch) for t in [0, count) on up to `workers` threads,
+  //! each with its own scratch; the tasks must write disjoint memory.
+  template <typename Task>
+  void run_tasks(int count, int workers, const Task& task);
   //! Writes the matrix entries of supernodes [begin, end) into their
   //! blocks of `factor`, zero where the matrix has none.
   void fill(int begin, int end, const double* values, double* factor) const;
@@ -83,6 +95,7 @@ class SupernodalFactorization {
   SupernodalLayout layout_;
   std::size_t entries_;
   int panel_;
+  int tile_;  //!< rows and columns of a tile of a top supernode
   struct Entry {
     int position;  //!< in the factor
     int index;     //!< in the matrix's values

@@ -171,20 +171,26 @@ TEST(SupernodalFactorization, GivesTheSameBitsOnOneThreadOrTwo) {
   ASSERT_TRUE(cholesky.factorize_by_cholmod());
   const std::vector<double> reference = factor_entries(cholesky);
   const SupernodalLayout f = cholesky.layout();
-  for (int panel : {7, 256}) {
-    SupernodalFactorization numeric(f, reference.size(), g.column_start, g.row_index, panel);
+  // The root, in the top, is the grid's middle plane: tiles of 16 make
+  // several columns of tiles, whose tasks the two threads share.
+  const int root = f.supernodes - 1;
+  ASSERT_GE(f.super[root + 1] - f.super[root], 4 * 16);
+  for (const auto& [panel, tile] : {std::pair{7, 16}, std::pair{256, 100}, std::pair{256, 256}}) {
+    SupernodalFactorization numeric(f, reference.size(), g.column_start, g.row_index, panel,
+                                    SupernodalFactorization::kSavedFlops, tile);
     ASSERT_TRUE(numeric.splits()) << "2,187 unknowns save more than a thread costs";
     EXPECT_LT(numeric.two_thread_share(), 0.8) << "the groups are balanced";
     EXPECT_GT(numeric.side_entries(), 0u);
     EXPECT_LT(numeric.side_entries(), reference.size() / 2) << "the top's copy only";
     std::vector<double> one(reference.size(), -1.0), two(reference.size(), -2.0);
-    ASSERT_TRUE(numeric.factorize(g.values.data(), one.data(), 1)) << panel;
-    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 2)) << panel;
-    EXPECT_TRUE(one == two) << panel;
-    EXPECT_LT(largest_difference(two, reference), 1e-12 * largest(reference)) << panel;
+    ASSERT_TRUE(numeric.factorize(g.values.data(), one.data(), 1)) << panel << " " << tile;
+    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 2)) << panel << " " << tile;
+    EXPECT_TRUE(one == two) << panel << " " << tile;
+    EXPECT_LT(largest_difference(two, reference), 1e-12 * largest(reference))
+        << panel << " " << tile;
     // Again, on three threads (two are used): the copy starts from zero.
-    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 3)) << panel;
-    EXPECT_TRUE(one == two) << panel;
+    ASSERT_TRUE(numeric.factorize(g.values.data(), two.data(), 3)) << panel << " " << tile;
+    EXPECT_TRUE(one == two) << panel << " " << tile;
   }
   // As SparseCholesky runs it.
   ASSERT_TRUE(cholesky.factorize(1));
@@ -233,27 +239,35 @@ TEST(SupernodalFactorization, RefusesANegativePivotInEitherGroupOrTheTop) {
   }
 }
 
-TEST(SupernodalFactorization, LeavesOpenBlasThreadCountAsItWas) {
-  // Each group's BLAS calls run on one thread; the top's, and everyone
-  // else's afterwards, with the count the process had.
-  const RuntimeSetting threads =
-      RuntimeSetting::find("openblas_get_num_threads", "openblas_set_num_threads");
+TEST(SupernodalFactorization, IsTheSameForAnyOpenBlasThreadCountAndLeavesIt) {
+  // Every BLAS call of the factorizations and of CHOLMOD's solves runs on
+  // one thread, whatever OpenBLAS's count; the process has its count back
+  // afterwards.
+  const RuntimeSetting& threads = openblas_threads();
   ASSERT_TRUE(threads.found())
       << "the BLAS in the process is not OpenBLAS (scripts/install-deps.sh)";
-  auto get = threads.get;
-  auto set = threads.set;
-  const int before = get();
-  set(2);
-  GridMatrix g(6);
+  const int before = threads.get();
+  GridMatrix g(9, 2);  // a top big enough for OpenBLAS to thread its calls
   SparseCholesky cholesky(g.size, g.column_start, g.row_index);
   std::copy(g.values.begin(), g.values.end(), cholesky.values());
-  ASSERT_TRUE(cholesky.factorize(2));
-  EXPECT_EQ(get(), 2);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+  std::vector<double> factors[2];
+  Eigen::VectorXd solved[2];
+  for (int count : {1, 2}) {
+    threads.set(count);
+    ASSERT_TRUE(cholesky.factorize(2));
+    EXPECT_EQ(threads.get(), count);
+    factors[count - 1] = factor_entries(cholesky);
+    solved[count - 1] = cholesky.solve(rhs);
+    EXPECT_EQ(threads.get(), count);
+  }
+  EXPECT_TRUE(factors[0] == factors[1]);
+  EXPECT_TRUE(solved[0] == solved[1]);
   g.values.back() = -1;  // and when it fails
   std::copy(g.values.begin(), g.values.end(), cholesky.values());
   EXPECT_FALSE(cholesky.factorize(2));
-  EXPECT_EQ(get(), 2);
-  set(before);
+  EXPECT_EQ(threads.get(), 2);
+  threads.set(before);
 }
 
 }  // namespace
