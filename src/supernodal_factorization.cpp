@@ -146,11 +146,30 @@ void SupernodalFactorization::update_panel(int s, int j0, double* factor, double
   }
 }
 
+template <typename Task>
+void SupernodalFactorization::run_tasks(int count, int workers, const Task& task) {
+  if (workers < 2 || count < 2) {
+    for (int t = 0; t < count; ++t) task(t, scratch_[0]);
+    return;
+  }
+  std::atomic<int> next{0};
+  auto work = [&](Scratch& scratch) {
+    for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < count;) task(t, scratch);
+  };
+  std::thread helper;
+  try {
+    helper = std::thread([&] { work(scratch_[1]); });
+  } catch (const std::system_error&) {  // no thread to be had: all on this one
+  }
+  work(scratch_[0]);
+  if (helper.joinable()) helper.join();
+}
+
 // A top supernode as a tall dense block of `height` rows and `columns`
-// columns, in tiles of tile_ rows and columns: per column of tiles, the diagonal tile by
-// POTRF, the rows under it by TRSM a tile of rows at a time, and the columns
-// of tiles to its right by SYRK and GEMM, a column of tiles at a time; then
-// the supernodes above by update_panel. Every call is the same whatever the
+// columns, in tiles of tile_ rows and columns: per column of tiles, the
+// diagonal tile by POTRF, the rows under it by TRSM a tile of rows at a
+// time, and the columns of tiles to its right by SYRK and GEMM, a column of
+// tiles at a time; then the supernodes above by update_panel. Every call is the same whatever the
 // thread count, each task writes its own rows or columns, and the tasks of a
 // step run side by side, so the bits do not depend on the thread count.
 bool SupernodalFactorization::factor_top_supernode(int s, double* factor, int threads) {
@@ -191,25 +210,6 @@ bool SupernodalFactorization::factor_top_supernode(int s, double* factor, int th
       update_panel(s, t * panel_, factor, nullptr, scratch);
     });
   return true;
-}
-
-template <typename Task>
-void SupernodalFactorization::run_tasks(int count, int workers, const Task& task) {
-  if (workers < 2 || count < 2) {
-    for (int t = 0; t < count; ++t) task(t, scratch_[0]);
-    return;
-  }
-  std::atomic<int> next{0};
-  auto work = [&](Scratch& scratch) {
-    for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < count;) task(t, scratch);
-  };
-  std::thread helper;
-  try {
-    helper = std::thread([&] { work(scratch_[1]); });
-  } catch (const std::system_error&) {  // no thread to be had: all on this one
-  }
-  work(scratch_[0]);
-  if (helper.joinable()) helper.join();
 }
 
 void SupernodalFactorization::fill(int begin, int end, const double* values, double* factor) const {
