@@ -20,8 +20,8 @@ namespace {
 //! one factorization of the twisted camel's normal equations (9,770
 //! vertices) took 0.21-0.24 s with them and 0.062 s with the regions made
 //! inactive (0.070 s with 2 threads). The numeric factorizations are now
-//! SupernodalFactorization's, whose parallelism is its own and the BLAS's
-//! (OPENBLAS_NUM_THREADS); the guard covers CHOLMOD's analysis and solves.
+//! SupernodalFactorization's, whose parallelism is its own (OpenBLAS held
+//! at one thread); the guard covers CHOLMOD's analysis and solves.
 //! The OpenMP runtime is the one CHOLMOD was linked with, found at run time;
 //! without one there is nothing to do. The setting is restored afterwards,
 //! so other OpenMP users in the process (Ceres's reference solvers) keep

@@ -48,6 +48,11 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
   }
   split_ = split_elimination_tree(f, flops);
   if (split_.splits() && !(split_.saved_work() > saved_flops)) split_ = unsplit_tree(f.supernodes);
+  // A top supernode's tiles are shared only where a thread saves more than
+  // it costs to start (the bits are the same either way).
+  shares_tiles_.assign(f.supernodes, false);
+  if (splits())
+    for (int s : split_.top) shares_tiles_[s] = flops[s] > saved_flops;
   for (int g = 0; g < (splits() ? 2 : 1); ++g) {
     scratch_[g].workspace.resize(workspace);
     scratch_[g].local_row.assign(n, -1);
@@ -169,9 +174,10 @@ void SupernodalFactorization::run_tasks(int count, int workers, const Task& task
 // columns, in tiles of tile_ rows and columns: per column of tiles, the
 // diagonal tile by POTRF, the rows under it by TRSM a tile of rows at a
 // time, and the columns of tiles to its right by SYRK and GEMM, a column of
-// tiles at a time; then the supernodes above by update_panel. Every call is the same whatever the
-// thread count, each task writes its own rows or columns, and the tasks of a
-// step run side by side, so the bits do not depend on the thread count.
+// tiles at a time; then the supernodes above by update_panel. Every call is
+// the same whatever the thread count, each task writes its own rows or
+// columns, and the tasks of a step run side by side, so the bits do not
+// depend on the thread count.
 bool SupernodalFactorization::factor_top_supernode(int s, double* factor, int threads) {
   const SupernodalLayout& f = layout_;
   const double one = 1, minus_one = -1;
@@ -181,10 +187,7 @@ bool SupernodalFactorization::factor_top_supernode(int s, double* factor, int th
   auto at = [&](int row, int column) {
     return block + static_cast<std::size_t>(column) * height + row;
   };
-  // A thread for the big ones only: what it saves must pay for starting it.
-  const double flops = static_cast<double>(columns) * columns * (columns / 3.0 + below) +
-                       static_cast<double>(below) * below * columns;
-  const int workers = flops > kSavedFlops && splits() ? std::min(threads, 2) : 1;
+  const int workers = shares_tiles_[s] ? std::min(threads, 2) : 1;
   for (int k0 = 0; k0 < columns; k0 += tile_) {
     const int w = std::min(tile_, columns - k0), first = k0 + w;
     int info = 0;

@@ -13,11 +13,10 @@
 // above them (the top) after them, each in tiles whose BLAS calls the two
 // threads share; every BLAS call runs on one thread (OpenBLAS is held at
 // one), so OPENBLAS_NUM_THREADS does not change the factor. Where both
-// groups update a column of the top, group 1
-// subtracts its updates from a copy of that column that starts at zero,
-// added to it after both groups: every entry is the same sum in the same
-// order on one thread or two, so the factor's bits do not depend on the
-// thread count.
+// groups update a column of the top, group 1 subtracts its updates from a
+// copy of that column that starts at zero, added to it after both groups:
+// every entry is the same sum in the same order on one thread or two, so the
+// factor's bits do not depend on the thread count.
 #pragma once
 
 #include "elimination_tree.h"
@@ -39,7 +38,8 @@ class SupernodalFactorization {
   //! this object.
   //! `panel`: columns of an update computed at a time (tests make it small).
   //! `saved_flops`: the least work a second thread must save for the tree
-  //! to be split (tests make it 0). `tile`: rows and columns of a tile of a
+  //! to be split, and for a top supernode's tiles to be shared (tests make
+  //! it 0). `tile`: rows and columns of a tile of a
   //! top supernode (tests make it small).
   SupernodalFactorization(const SupernodalLayout& layout, std::size_t entries,
                           const std::vector<int>& column_start, const std::vector<int>& row_index,
@@ -53,7 +53,7 @@ class SupernodalFactorization {
   bool factorize(const double* values, double* factor, int threads = 1);
 
   //! The tree splits into two groups: factorize() uses a second thread.
-  bool splits() const { return !split_.groups[1].empty(); }
+  bool splits() const { return split_.splits(); }
   //! The estimated share of the serial time on two threads (1 unsplit).
   double two_thread_share() const { return split_.parallel_work / split_.total_work; }
   //! Doubles of the copy of the top's columns that both groups update.
@@ -103,6 +103,7 @@ class SupernodalFactorization {
   std::vector<Entry> by_position_;      //!< the matrix's entries, by position
   std::vector<int> supernode_of_;       //!< per column of the permuted factor
   TreeSplit split_;                     //!< all in the top where it does not pay
+  std::vector<bool> shares_tiles_;      //!< per top supernode: its tiles on two threads
   std::vector<long long> side_column_;  //!< per column, its copy in side_; else -1
   std::vector<double> side_;            //!< group 1's updates of the copied columns
   Scratch scratch_[2];  //!< per group (the top uses group 0's; group 1's unsplit: none)
