@@ -20,10 +20,12 @@ class RoundedFactor {
  public:
   //! Rounds the factor's `count` values in place: the first half of their
   //! bytes then holds them in single precision, which the solves read, so
-  //! the rounded factor costs no memory of its own. The layout and `values`
-  //! must outlive the next solve; `values` holds doubles again only when
-  //! rewritten (a new factorization).
-  void round(const SupernodalLayout& layout, double* values, std::size_t count);
+  //! the rounded factor costs no memory of its own. With `threads` above 1
+  //! and from kSplitRounding entries, in two parts on two threads, each in
+  //! the first half of its own bytes (the same floats either way). The
+  //! layout and `values` must outlive the next solve; `values` holds doubles
+  //! again only when rewritten (a new factorization).
+  void round(const SupernodalLayout& layout, double* values, std::size_t count, int threads = 1);
   //! Which kernel solve() runs: automatic is the AVX2 one where the
   //! processor has it; tests pick one (avx2 is portable where the processor
   //! does not have it).
@@ -32,9 +34,21 @@ class RoundedFactor {
   //! bits do not depend on `threads`.
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs, int threads = 1,
                         Kernel kernel = Kernel::automatic);
+  //! The same for each column of `rhs` (the same bits as one by one),
+  //! reading the factor once for two columns at a time: a solve is bound by
+  //! reading it.
+  Eigen::MatrixXd solve_columns(const Eigen::MatrixXd& rhs, int threads = 1,
+                                Kernel kernel = Kernel::automatic);
   static bool avx2_supported();
-  //! The rounded entries, in the memory round() was given; for tests.
+  //! The memory round() was given, which holds the rounded entries; for tests.
   const float* values() const { return values_; }
+  //! Supernode s's rounded entries, column by column (as its doubles were);
+  //! for tests.
+  const float* block(int s) const { return blocks_[s]; }
+  //! From this many entries round() splits its work over two threads: a
+  //! thread costs about 0.05 ms to start and join, and saves about 0.55 ns
+  //! an entry (rounded_factor.cpp).
+  static constexpr std::size_t kSplitRounding = std::size_t{1} << 18;
   //! The share of the factor's entries that a solve on two threads reads
   //! one after the other: the larger group's and the top's (split()); 1
   //! when the supernodes cannot be split.
@@ -45,7 +59,8 @@ class RoundedFactor {
 
  private:
   SupernodalLayout layout_;
-  const float* values_ = nullptr;  //!< in the factor's own memory (round())
+  const float* values_ = nullptr;     //!< in the factor's own memory (round())
+  std::vector<const float*> blocks_;  //!< per supernode, where its rounded entries start
   //! 1 / L_kk of the rounded values, per column k of the permuted factor: a
   //! multiplication in the solves instead of a division.
   std::vector<double> inverse_diagonal_;
@@ -61,7 +76,11 @@ class RoundedFactor {
   //! joining it takes about 0.05 ms on the project's machine, and a solve
   //! 0.45 to 0.65 ns an entry, both passes (rounded_factor.cpp's figures).
   static constexpr double kSavedWork = 1e5;
-  //! The top rows of y as they came, group 1's copy of y, its work space.
+  //! solve() for R = 1 or 2 right-hand sides at once, each of n values.
+  template <int R>
+  void solve_batch(const double* const* rhs, double* const* x, int threads, Kernel kernel);
+  //! The top rows of y as they came, group 1's copy of y, its work space
+  //! (per right-hand side).
   std::vector<double> held_, side_, side_work_;
 };
 

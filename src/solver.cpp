@@ -81,13 +81,13 @@ struct FrameSolver::Impl {
   Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale, const SolverOptions& o);
 
   bool factorize(double damping);
-  //! Makes the preconditioner for the new factor, and returns the exact
-  //! solution of the damped normal equations for `rhs`: one solve with the
-  //! factor for both (its triangular solves are bound by reading it).
-  Eigen::VectorXd prepare_preconditioner(const Eigen::VectorXd& rhs);
-  //! Makes the preconditioner for the new factor with its rounded copy
-  //! (precondition(r, true)); the step is then solved by conjugate gradients.
-  void prepare_rounded_preconditioner();
+  //! Makes the preconditioner for the new factor, and returns it applied to
+  //! `rhs`: the exact solution of the damped normal equations (one solve
+  //! with the factor for both: its triangular solves are bound by reading
+  //! it), or with `rounded`, precondition(rhs, true), the factor rounded
+  //! first (the step is then solved by conjugate gradients, starting with
+  //! that).
+  Eigen::VectorXd prepare_preconditioner(const Eigen::VectorXd& rhs, bool rounded = false);
   //! Woodbury's terms for the volume rows U, given Z = F^-1 U.
   void set_volume_rows(const Eigen::MatrixXd& solved_rows);
   //! y := y - Z (I + U^T Z)^-1 U^T y, Woodbury's correction for the volume
@@ -97,9 +97,11 @@ struct FrameSolver::Impl {
   //! conjugate gradients, which do not need it exact).
   Eigen::VectorXd precondition(const Eigen::VectorXd& r, bool rounded = false);
   Eigen::VectorXd multiply(const Eigen::VectorXd& p, double damping);
-  //! `residual`: -gradient - (J^T J + damping D) step, for the predicted decrease.
+  //! `residual`: -gradient - (J^T J + damping D) step, for the predicted
+  //! decrease. `preconditioned`: the preconditioner applied to -gradient
+  //! already, or null.
   bool conjugate_gradients(double damping, Eigen::VectorXd& step, Eigen::VectorXd& residual,
-                           int& iterations);
+                           int& iterations, const Eigen::VectorXd* preconditioned = nullptr);
   //! `solved_gradient`: (J^T J + damping D)^-1 gradient.
   bool weight_step(double damping, const Eigen::VectorXd& solved_gradient, Eigen::VectorXd& step,
                    Eigen::VectorXd& alpha_step);
@@ -210,26 +212,23 @@ bool FrameSolver::Impl::factorize(double damping) {
 // linearization as the factor F, applied by Woodbury:
 // F^-1 r - Z (I + U^T Z)^-1 U^T F^-1 r, Z = F^-1 U. Right after a factorization
 // it is the exact inverse of the damped normal equations. Z and F^-1 rhs
-// come from one solve with k + 1 columns.
-Eigen::VectorXd FrameSolver::Impl::prepare_preconditioner(const Eigen::VectorXd& rhs) {
+// come from one solve with k + 1 columns; the rounded one reads the factor
+// once for two (on the twisted camel 4.9 ms for both against 3.8 for each
+// alone, 24 frames, one run).
+Eigen::VectorXd FrameSolver::Impl::prepare_preconditioner(const Eigen::VectorXd& rhs,
+                                                          bool rounded) {
+  auto solve = [&](const Eigen::MatrixXd& columns) {
+    return rounded ? cholesky->solve_rounded_columns(columns, threads) : cholesky->solve(columns);
+  };
   const Eigen::Index k = volume_rows.cols();
-  if (k == 0) return cholesky->solve(rhs).col(0);
+  if (k == 0) return solve(rhs).col(0);
   Eigen::MatrixXd columns(unknowns, k + 1);
   columns << volume_rows, rhs;
-  const Eigen::MatrixXd solved = cholesky->solve(columns);
+  const Eigen::MatrixXd solved = solve(columns);
   set_volume_rows(solved.leftCols(k));
   Eigen::VectorXd y = solved.col(k);
   add_volume_rows(y);
   return y;
-}
-
-void FrameSolver::Impl::prepare_rounded_preconditioner() {
-  const Eigen::Index k = volume_rows.cols();
-  if (k == 0) return;
-  Eigen::MatrixXd solved(unknowns, k);
-  for (Eigen::Index c = 0; c < k; ++c)
-    solved.col(c) = cholesky->solve_rounded(volume_rows.col(c), threads);
-  set_volume_rows(solved);
 }
 
 void FrameSolver::Impl::set_volume_rows(const Eigen::MatrixXd& solved_rows) {
@@ -276,7 +275,8 @@ Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double dam
 // than SolverOptions::max_conjugate_gradients iterations, a sign that the
 // factor is too old.
 bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
-                                            Eigen::VectorXd& r, int& iterations) {
+                                            Eigen::VectorXd& r, int& iterations,
+                                            const Eigen::VectorXd* preconditioned) {
   // Inexact Newton: a residual of 1 % of the gradient keeps the outer
   // iteration count while costing a few triangular solves (measured on a
   // 10k-vertex tube: 1e-3 needs twice the factorizations for 0.2 fewer steps).
@@ -295,7 +295,8 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   r = b;
   iterations = 0;
   if (!(r.norm() > limit)) return true;  // a zero gradient: the zero step is exact
-  Eigen::VectorXd z = precondition(r, rounded_preconditioner), p = z;
+  Eigen::VectorXd z = preconditioned ? *preconditioned : precondition(r, rounded_preconditioner);
+  Eigen::VectorXd p = z;
   double rz = r.dot(z);
   for (iterations = 1; iterations <= options.max_conjugate_gradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
@@ -471,8 +472,8 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       ScopedTimer timer(result.solve_seconds);
       last_cg_iterations = 0;
       if (rounded_preconditioner && alpha == nullptr && unknowns > 0) {
-        prepare_rounded_preconditioner();
-        solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
+        const Eigen::VectorXd first = prepare_preconditioner(-gradient, true);
+        solved = conjugate_gradients(damping, step, residual, last_cg_iterations, &first);
         result.preconditioned_iterations += last_cg_iterations;
         // Failing on the matrix it was made from, the rounded factor is
         // what failed: the exact one takes over for the rest of this solve.

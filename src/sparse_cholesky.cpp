@@ -161,13 +161,24 @@ Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& rhs) {
 
 Eigen::VectorXd SparseCholesky::solve_rounded(const Eigen::VectorXd& rhs, int threads,
                                               RoundedFactor::Kernel kernel) {
+  if (!round(threads)) return solve(rhs);
+  return rounded_.solve(rhs, threads, kernel);
+}
+
+Eigen::MatrixXd SparseCholesky::solve_rounded_columns(const Eigen::MatrixXd& rhs, int threads,
+                                                      RoundedFactor::Kernel kernel) {
+  if (!round(threads)) return solve(rhs);
+  return rounded_.solve_columns(rhs, threads, kernel);
+}
+
+bool SparseCholesky::round(int threads) {
   const cholmod_factor& f = *cholmod_->factor;
-  if (!f.is_super || !f.is_ll) return solve(rhs);  // not with common.supernodal set
+  if (!f.is_super || !f.is_ll) return false;  // not with common.supernodal set
   if (!rounded_current_) {
-    rounded_.round(layout(), static_cast<double*>(f.x), f.xsize);
+    rounded_.round(layout(), static_cast<double*>(f.x), f.xsize, threads);
     rounded_current_ = true;
   }
-  return rounded_.solve(rhs, threads, kernel);
+  return true;
 }
 
 Eigen::VectorXd SparseCholesky::multiply(const Eigen::VectorXd& p) {

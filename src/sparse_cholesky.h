@@ -52,13 +52,19 @@ class SparseCholesky {
   //! about 0.43 to 0.53 of the time, the triangular solves being bound by
   //! reading the factor. The rounded copy is made on the first call after a
   //! factorization, in the factor's own memory (RoundedFactor::round), so
-  //! the double-precision factor is gone until the next factorize(). The sums are taken in a fixed
-  //! order, so the result is the same on every call. With a factor CHOLMOD
-  //! did not make supernodal (it always is here), the exact solve.
-  //! On up to `threads` threads, with the same bits for any count.
+  //! the double-precision factor is gone until the next factorize(). The
+  //! sums are taken in a fixed order, so the result is the same on every
+  //! call. With a factor CHOLMOD did not make supernodal (it always is
+  //! here), the exact solve. The copy is made and the solve run on up to
+  //! `threads` threads (two at most), with the same bits for any count.
   //! `kernel` is for tests (RoundedFactor).
   Eigen::VectorXd solve_rounded(const Eigen::VectorXd& rhs, int threads = 1,
                                 RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
+  //! solve_rounded() for each column of `rhs`, with the same bits, two
+  //! columns to a reading of the factor (RoundedFactor::solve_columns).
+  Eigen::MatrixXd solve_rounded_columns(
+      const Eigen::MatrixXd& rhs, int threads = 1,
+      RoundedFactor::Kernel kernel = RoundedFactor::Kernel::automatic);
   //! The rounded copy of the last factor (made by solve_rounded), for tests.
   const RoundedFactor& rounded() const { return rounded_; }
   //! Where CHOLMOD keeps the factor's entries, and how many, for tests.
@@ -78,6 +84,9 @@ class SparseCholesky {
   std::unique_ptr<SupernodalFactorization> numeric_;
   RoundedFactor rounded_;
   bool rounded_current_ = false;  //!< rounded_ holds the last factorization
+  //! Rounds the last factor unless it is rounded already; false where it
+  //! cannot be (not supernodal): the solves are then exact.
+  bool round(int threads);
 };
 
 }  // namespace shellmorph

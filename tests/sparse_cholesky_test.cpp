@@ -194,6 +194,66 @@ TEST(SparseCholesky, RoundedSolveOnTwoThreadsGivesTheSameBits) {
   }
 }
 
+TEST(SparseCholesky, RoundedSolveOfSeveralColumnsGivesEachColumnsBits) {
+  // Two columns share each reading of the factor; each column's sums are
+  // the one column's, in the same order, on either kernel and thread count.
+  const GridLaplacian g(120, 0.5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  factor(cholesky, g);
+  std::vector<RoundedFactor::Kernel> kernels = {RoundedFactor::Kernel::portable};
+  if (RoundedFactor::avx2_supported()) kernels.push_back(RoundedFactor::Kernel::avx2);
+  for (int columns = 1; columns <= 5; ++columns) {
+    const Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(g.size, columns);
+    for (RoundedFactor::Kernel kernel : kernels)
+      for (int threads : {1, 2}) {
+        const Eigen::MatrixXd together = cholesky.solve_rounded_columns(rhs, threads, kernel);
+        ASSERT_EQ(together.cols(), columns);
+        for (int c = 0; c < columns; ++c)
+          EXPECT_EQ(Eigen::VectorXd(together.col(c)),
+                    cholesky.solve_rounded(rhs.col(c), threads, kernel))
+              << columns << " columns, column " << c << ", " << threads << " threads";
+      }
+  }
+}
+
+TEST(SparseCholesky, RoundsOnTwoThreadsIntoTheSameFloats) {
+  // A large factor is rounded in two parts side by side, each into the first
+  // half of its own bytes: the second part's floats start elsewhere than on
+  // one thread, but they are the same floats and the solves the same bits.
+  const GridLaplacian g(120, 0.5);
+  SparseCholesky cholesky(g.size, g.column_start, g.row_index);
+  ASSERT_GE(cholesky.factor_entries(), RoundedFactor::kSplitRounding);
+  const SupernodalLayout layout = cholesky.layout();
+  auto rounded_blocks = [&] {
+    std::vector<std::vector<float>> blocks(layout.supernodes);
+    for (int s = 0; s < layout.supernodes; ++s) {
+      const std::size_t size = static_cast<std::size_t>(layout.super[s + 1] - layout.super[s]) *
+                               (layout.pi[s + 1] - layout.pi[s]);
+      blocks[s].assign(cholesky.rounded().block(s), cholesky.rounded().block(s) + size);
+    }
+    return blocks;
+  };
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(g.size);
+  factor(cholesky, g);
+  const Eigen::VectorXd one = cholesky.solve_rounded(rhs, 1);
+  const auto one_blocks = rounded_blocks();
+  const float* start = cholesky.rounded().values();
+  const int last = layout.supernodes - 1;
+  EXPECT_EQ(cholesky.rounded().block(last), start + layout.px[last]) << "one part";
+  factor(cholesky, g);
+  const Eigen::VectorXd two = cholesky.solve_rounded(rhs, 2);
+  EXPECT_EQ(cholesky.rounded().block(0), start);
+  EXPECT_GT(cholesky.rounded().block(last), start + layout.px[last]) << "two parts";
+  EXPECT_EQ(rounded_blocks(), one_blocks);
+  EXPECT_EQ(two, one);
+  EXPECT_EQ(cholesky.solve_rounded(rhs, 1), one) << "the two parts' copy solved on one thread";
+  const Eigen::VectorXd exact = [&] {
+    factor(cholesky, g);
+    return Eigen::VectorXd(cholesky.solve(rhs));
+  }();
+  EXPECT_LT((two - exact).norm(), 1e-5 * exact.norm());
+}
+
 TEST(SparseCholesky, LeavesTheProcessOpenMpSettingAsItWas) {
   // CHOLMOD's OpenMP regions run with one thread during its calls
   // (sparse_cholesky.cpp); other OpenMP users in the process keep their
