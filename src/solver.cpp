@@ -50,6 +50,17 @@ class ScopedTimer {
 //! 1.00 factorizations a frame at all three.
 constexpr int kRefactorAfter = 8;  // and give up after SolverOptions::max_conjugate_gradients
 
+//! Both limits grow for factors whose factorization costs much more than a
+//! conjugate-gradient iteration, which reads each factor entry twice: by the
+//! factorization's flops per factor entry over this many, where that is
+//! above 1 (conjugate_gradient_scale). The rows of bench/scale.sh up to 26k
+//! vertices, where 8 and 12 were measured best, have 136 (finger) to 452
+//! (the 10k squashed sphere); the 100k-vertex tube 875, the 200k one 1,002.
+//! On the 100k tube, 24 frames, one BLAS thread, alternating runs: 8 and 12
+//! 1.18 factorizations a frame (ratio 1.59, 1.60); 14 and 21 1.09 (1.50,
+//! 1.58); 16 and 24 1.00 (1.48, 1.50); 24 and 36 1.00 (1.56).
+constexpr double kFlopsPerEntry = 500;
+
 //! An accepted step whose actual decrease exceeds the predicted one by this
 //! factor is tried at twice, four times... its length, up to
 //! 2^kMaxStepDoublings.
@@ -147,7 +158,10 @@ struct FrameSolver::Impl {
   //! (the sphere's 148 included), where the exact solve for the step and
   //! the volume rows took 15.3 ms on the camel.
   bool rounded_preconditioner = true;
-  int last_cg_iterations = 0;                //!< of the previous step, to decide refactoring
+  int last_cg_iterations = 0;  //!< of the previous step, to decide refactoring
+  //! kRefactorAfter and SolverOptions::max_conjugate_gradients, scaled for
+  //! this factor (conjugate_gradient_scale).
+  int refactor_after = kRefactorAfter, max_conjugate_gradients = 0;
   Eigen::MatrixXd preconditioner_rows;       //!< U when the factor was made
   Eigen::MatrixXd factor_solved_rows;        //!< F^-1 U, for the preconditioner
   Eigen::LDLT<Eigen::MatrixXd> capacitance;  //!< I + U^T F^-1 U
@@ -190,9 +204,15 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
         "damping and length scale, and a thread count and conjugate-gradient limit of 0 or "
         "more)");
   unknowns = linearization.unknowns();
-  if (unknowns > 0)
+  if (unknowns > 0) {
     cholesky = std::make_unique<SparseCholesky>(unknowns, linearization.column_start(),
                                                 linearization.row_index());
+    const double scale = conjugate_gradient_scale(cholesky->factorization_flops(),
+                                                  static_cast<double>(cholesky->factor_entries()));
+    refactor_after = static_cast<int>(std::lround(kRefactorAfter * scale));
+    max_conjugate_gradients =
+        static_cast<int>(std::lround(options.max_conjugate_gradients * scale));
+  }
 }
 
 // Factors J^T J + damping D, D the diagonal of J^T J floored (Marquardt's
@@ -272,7 +292,7 @@ Eigen::VectorXd FrameSolver::Impl::multiply(const Eigen::VectorXd& p, double dam
 
 // Solves (J^T J + damping D) step = -gradient by conjugate gradients
 // preconditioned with the (possibly stale) factor; false when it needs more
-// than SolverOptions::max_conjugate_gradients iterations, a sign that the
+// than max_conjugate_gradients iterations, a sign that the
 // factor is too old.
 bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& step,
                                             Eigen::VectorXd& r, int& iterations,
@@ -298,7 +318,7 @@ bool FrameSolver::Impl::conjugate_gradients(double damping, Eigen::VectorXd& ste
   Eigen::VectorXd z = preconditioned ? *preconditioned : precondition(r, rounded_preconditioner);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
-  for (iterations = 1; iterations <= options.max_conjugate_gradients; ++iterations) {
+  for (iterations = 1; iterations <= max_conjugate_gradients; ++iterations) {
     const Eigen::VectorXd q = multiply(p, damping);
     const double alpha = rz / p.dot(q);
     step += alpha * p;
@@ -457,7 +477,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     // The first step of a solve refactors: a new frame's start is a new
     // shape (a resumed solve goes on with the factor it had). With alpha
     // unknown every step does (weight_step).
-    if (factor_valid && (result.iterations > 1 || resume) && last_cg_iterations <= kRefactorAfter &&
+    if (factor_valid && (result.iterations > 1 || resume) && last_cg_iterations <= refactor_after &&
         alpha == nullptr) {
       ScopedTimer timer(result.solve_seconds);
       solved = conjugate_gradients(damping, step, residual, last_cg_iterations);
@@ -693,6 +713,11 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   kept_decrease = last_decrease;
   kept_decrease_before = decrease_before;
   return result;
+}
+
+double conjugate_gradient_scale(double flops, double entries) {
+  if (!(flops > 0 && entries > 0)) return 1;
+  return std::max(1.0, flops / entries / kFlopsPerEntry);
 }
 
 bool stopped_while_progressing(const FrameResult& r, int max_iterations) {

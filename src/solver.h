@@ -54,9 +54,10 @@ struct SolverOptions {
   bool carry_damping = true;
   //! Conjugate-gradient iterations a step may take; beyond them the matrix
   //! is factored again (and where the factor's rounded copy fails on the
-  //! matrix it was made from, the exact factor solves the rest). 0 solves
-  //! every step by a factorization of its own: plain Levenberg-Marquardt,
-  //! for tests and measurements.
+  //! matrix it was made from, the exact factor solves the rest). Scaled up
+  //! for factors that cost much more to factor than to read
+  //! (conjugate_gradient_scale). 0 solves every step by a factorization of
+  //! its own: plain Levenberg-Marquardt, for tests and measurements.
   int max_conjugate_gradients = 12;
   //! Threads evaluating residuals and Jacobians; 0 means one per hardware
   //! thread. The result is the same for every count.
@@ -88,6 +89,14 @@ struct FrameResult {
 //! counts and times add up; the initial energy is the first solve's
 //! (`first`), the final energy and outcome the last one's.
 void add_solve(FrameResult& total, const FrameResult& r, bool first);
+
+//! How much the conjugate gradients' limits (SolverOptions::
+//! max_conjugate_gradients, and the iterations after which the next step
+//! refactors) grow for a factor whose factorization takes `flops` and which
+//! has `entries`: 1 until the flops per entry pass 500, then in proportion
+//! (solver.cpp). An iteration reads the factor; a factorization costs its
+//! flops.
+double conjugate_gradient_scale(double flops, double entries);
 
 //! Whether a solve is worth going on with by FrameSolver::resume(): it was
 //! stopped by the iteration limit (`max_iterations`, its options') with the

@@ -102,6 +102,8 @@ const void* SparseCholesky::factor_memory() const { return cholmod_->factor->x; 
 
 std::size_t SparseCholesky::factor_entries() const { return cholmod_->factor->xsize; }
 
+double SparseCholesky::factorization_flops() const { return numeric_ ? numeric_->flops() : 0.0; }
+
 SupernodalLayout SparseCholesky::layout() const {
   const cholmod_factor& f = *cholmod_->factor;
   SupernodalLayout layout;

@@ -40,6 +40,9 @@ class SparseCholesky {
   //! factorize() is SupernodalFactorization's (CHOLMOD made the factor
   //! supernodal, as it is asked to), not CHOLMOD's.
   bool has_own_factorization() const { return numeric_ != nullptr; }
+  //! The flops of one numeric factorization (SupernodalFactorization's
+  //! estimate; 0 where CHOLMOD factors).
+  double factorization_flops() const;
   //! A^-1 rhs with the last factor, column by column.
   //! \throw SolverError after solve_rounded(), which rounds the factor in
   //!        its own memory, until the next factorize() (has_exact_factor())

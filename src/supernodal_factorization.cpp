@@ -46,6 +46,7 @@ SupernodalFactorization::SupernodalFactorization(const SupernodalLayout& layout,
     flops[s] =
         columns * columns * columns / 3 + below * columns * (columns + below) + 2.0 * below * below;
   }
+  for (double x : flops) flops_ += x;
   split_ = split_elimination_tree(f, flops);
   if (split_.splits() && !(split_.saved_work() > saved_flops)) split_ = unsplit_tree(f.supernodes);
   // A top supernode's tiles are shared only where a thread saves more than

@@ -58,6 +58,9 @@ class SupernodalFactorization {
   double two_thread_share() const { return split_.parallel_work / split_.total_work; }
   //! Doubles of the copy of the top's columns that both groups update.
   std::size_t side_entries() const { return side_.size(); }
+  //! The flops of a factorization (POTRF, TRSM, SYRK and GEMM, and the
+  //! scatter of the updates), estimated from the layout.
+  double flops() const { return flops_; }
 
   //! A second thread must save this many flops: starting and joining one
   //! takes about 0.05 ms on the project's machine, the time of some 2e5
@@ -94,6 +97,7 @@ class SupernodalFactorization {
 
   SupernodalLayout layout_;
   std::size_t entries_;
+  double flops_ = 0;
   int panel_;
   int tile_;  //!< rows and columns of a tile of a top supernode
   struct Entry {

@@ -443,5 +443,16 @@ TEST(Solver, ExampleWeightsMatchStockCeres) {
               b.iterations);
 }
 
+TEST(Solver, ConjugateGradientLimitsGrowOnlyForCostlyFactorizations) {
+  // Up to 500 flops a factor entry (every mesh of bench/scale.sh up to 26k
+  // vertices) the limits stay; beyond, they grow with the flops per entry.
+  EXPECT_EQ(conjugate_gradient_scale(1.09e9, 5.3e6), 1.0);           // the camel: 205
+  EXPECT_EQ(conjugate_gradient_scale(4.46e9, 9.86e6), 1.0);          // the 10k sphere: 452
+  EXPECT_DOUBLE_EQ(conjugate_gradient_scale(1.05e11, 1.2e8), 1.75);  // the 100k tube: 875
+  EXPECT_DOUBLE_EQ(conjugate_gradient_scale(2e6, 1e3), 4.0);
+  EXPECT_EQ(conjugate_gradient_scale(0, 1e3), 1.0) << "CHOLMOD's own factorization: no estimate";
+  EXPECT_EQ(conjugate_gradient_scale(1e6, 0), 1.0);
+}
+
 }  // namespace
 }  // namespace shellmorph
