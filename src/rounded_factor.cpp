@@ -44,6 +44,17 @@ __attribute__((always_inline)) inline void widen(Doubles4& out, const float* c) 
   out = __builtin_convertvector(f, Doubles4);
 }
 
+//! Rows i .. i+3 of the four columns from c0 on (`height` floats apart),
+//! widened.
+__attribute__((always_inline)) inline void widen_rows(Doubles4& f0, Doubles4& f1, Doubles4& f2,
+                                                      Doubles4& f3, const float* c0, int height,
+                                                      int i) {
+  widen(f0, c0 + i);
+  widen(f1, c0 + height + i);
+  widen(f2, c0 + 2 * height + i);
+  widen(f3, c0 + 3 * height + i);
+}
+
 // L z = y (forward) and L^T x = z (backward) on the permuted vectors y[0..R-1]
 // (R = 1 or 2 right-hand sides), in place, for the supernodes begin .. end-1
 // (backward: from end-1 down): each supernode's rows are gathered into w,
@@ -87,10 +98,7 @@ __attribute__((always_inline)) inline void forward_supernodes(const SupernodalLa
       for (; i + 4 <= height; i += 4) {
         prefetch(ahead, 4 * i);
         Doubles4 f0, f1, f2, f3;
-        widen(f0, c0 + i);
-        widen(f1, c1 + i);
-        widen(f2, c2 + i);
-        widen(f3, c3 + i);
+        widen_rows(f0, f1, f2, f3, c0, height, i);
         for (int r = 0; r < R; ++r) {
           const Doubles4 v0 = {w0[r], w0[r], w0[r], w0[r]}, v1 = {w1[r], w1[r], w1[r], w1[r]};
           const Doubles4 v2 = {w2[r], w2[r], w2[r], w2[r]}, v3 = {w3[r], w3[r], w3[r], w3[r]};
@@ -143,10 +151,7 @@ __attribute__((always_inline)) inline void backward_supernodes(const SupernodalL
       for (; i + 4 <= height; i += 4) {
         prefetch(ahead, 4 * i);
         Doubles4 f0, f1, f2, f3;
-        widen(f0, c0 + i);
-        widen(f1, c1 + i);
-        widen(f2, c2 + i);
-        widen(f3, c3 + i);
+        widen_rows(f0, f1, f2, f3, c0, height, i);
         for (int r = 0; r < R; ++r) {
           Doubles4 wi;
           std::memcpy(&wi, w[r] + i, sizeof wi);

@@ -58,7 +58,8 @@ constexpr int kRefactorAfter = 8;  // and give up after SolverOptions::max_conju
 //! (the 10k squashed sphere); the 100k-vertex tube 875, the 200k one 1,002.
 //! On the 100k tube, 24 frames, one BLAS thread, alternating runs: 8 and 12
 //! 1.18 factorizations a frame (ratio 1.59, 1.60); 14 and 21 1.09 (1.50,
-//! 1.58); 16 and 24 1.00 (1.48, 1.50); 24 and 36 1.00 (1.56).
+//! 1.58); 16 and 24 1.00 (1.48, 1.50); 24 and 36 1.00 (1.56). The 200k
+//! tube, one run each: 8 and 12 1.14 (ratio 1.45), 16 and 24 1.00 (1.29).
 constexpr double kFlopsPerEntry = 500;
 
 //! An accepted step whose actual decrease exceeds the predicted one by this
