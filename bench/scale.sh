@@ -6,7 +6,8 @@
 # fits), then the speedups and the machine it ran on.
 #
 #   bench/scale.sh [small|large|all|long]   small: the rows up to 10k vertices (default)
-#                                           large: the 26k armadillo and the 100k tube
+#                                           large: the 26k armadillo, the 100k tube
+#                                                  and the 200k tube (shellmorph only)
 #                                           all: both
 #                                           long: the 10k rows at 48 and 120 frames,
 #                                                 shellmorph only (no Ceres baselines)
@@ -78,12 +79,21 @@ row() {
   names+=("$name")
 }
 
-tube() {  # tube NAME RINGS SEGMENTS FRAMES
-  local name=$1 rings=$2 segments=$3 frames=$4
+tube() {  # tube NAME RINGS SEGMENTS FRAMES [ROW]: ROW is the function that runs it (default row)
+  local name=$1 rings=$2 segments=$3 frames=$4 runner=${5:-row}
   python3 "$root/samples/make_samples.py" --tube "$rings" "$segments" 0 "$work/$name-0.obj"
   python3 "$root/samples/make_samples.py" --tube "$rings" "$segments" 180 "$work/$name-1.obj"
   echo "0-$((segments - 1)) $((rings * segments))" >"$work/$name-pins.txt"
-  row "$name" $((rings * segments + 2)) "$work/$name-0.obj" "$work/$name-1.obj" "$work/$name-pins.txt" "$frames"
+  "$runner" "$name" $((rings * segments + 2)) "$work/$name-0.obj" "$work/$name-1.obj" "$work/$name-pins.txt" "$frames"
+}
+
+# shellmorph_row NAME VERTICES SOURCE TARGET PINS FRAMES: shellmorph alone (its
+# speedups print as -)
+shellmorph_row() {
+  local name=$1
+  shift 2
+  run "$name" shellmorph "$@"
+  names+=("$name")
 }
 
 # cgal NAME MODE DEGREES FRAMES: a mesh of CGAL's data archive, posed by pose_mesh.py
@@ -196,6 +206,9 @@ fi
 if [ "$rows" != small ]; then
   large_rows
   tube tube100k 500 200 24
+  # Stock Ceres would take hours a frame here.
+  note "tube200k: shellmorph only"
+  tube tube200k 1000 200 24 shellmorph_row
 fi
 note "load at the end: $(uptime | sed 's/.*load average: //')"
 
