@@ -1,6 +1,7 @@
-// A minimal parallel loop. Work is split into contiguous, disjoint ranges;
-// as long as each index's work writes only its own outputs, the result does
-// not depend on the thread count.
+// A minimal parallel loop, and two pieces of work side by side. The loop
+// splits its work into contiguous, disjoint ranges; as long as each index's
+// work writes only its own outputs, the result does not depend on the thread
+// count.
 #pragma once
 
 #include <algorithm>
@@ -40,6 +41,26 @@ void parallel_for(int count, int threads, const Body& body) {
   }
   range(0);
   for (std::thread& w : workers) w.join();
+}
+
+//! Runs own() on the calling thread and, side by side, beside() on a helper
+//! thread when `two` and one can be started; otherwise beside() after own(),
+//! on the calling thread.
+//! \pre neither throws; they write disjoint memory
+template <typename Own, typename Beside>
+void run_side_by_side(bool two, const Own& own, const Beside& beside) {
+  std::thread helper;
+  if (two) {
+    try {
+      helper = std::thread(beside);
+    } catch (const std::system_error&) {  // no thread to be had: both on this one
+    }
+  }
+  own();
+  if (helper.joinable())
+    helper.join();
+  else
+    beside();
 }
 
 }  // namespace shellmorph

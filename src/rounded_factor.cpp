@@ -1,6 +1,7 @@
 #include "rounded_factor.h"
 
 #include "elimination_tree.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -300,18 +301,9 @@ void RoundedFactor::round(const SupernodalLayout& layout, double* values, std::s
                                          layout.px),
                         1, layout.supernodes - 1);
   const std::size_t second = middle < layout.supernodes ? layout.px[middle] : count;
-  std::thread helper;
-  if (second < count) {
-    try {
-      helper = std::thread([&] { round_in_place(values + second, count - second); });
-    } catch (const std::system_error&) {  // no thread to be had: both parts on this one
-    }
-  }
-  round_in_place(values, second);
-  if (helper.joinable())
-    helper.join();
-  else if (second < count)
-    round_in_place(values + second, count - second);
+  run_side_by_side(
+      second < count, [&] { round_in_place(values, second); },
+      [&] { round_in_place(values + second, count - second); });
   values_ = reinterpret_cast<const float*>(values);
   blocks_.resize(layout.supernodes);
   for (int s = 0; s < layout.supernodes; ++s)

@@ -1,12 +1,11 @@
 #include "supernodal_factorization.h"
 
 #include "errors.h"
+#include "parallel.h"
 #include "runtime_setting.h"
 
 #include <algorithm>
 #include <string>
-#include <system_error>
-#include <thread>
 
 // The BLAS and LAPACK of the process (OpenBLAS, which CHOLMOD uses too),
 // called as CHOLMOD calls them: the Fortran interface, no string lengths.
@@ -162,13 +161,10 @@ void SupernodalFactorization::run_tasks(int count, int workers, const Task& task
   auto work = [&](Scratch& scratch) {
     for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < count;) task(t, scratch);
   };
-  std::thread helper;
-  try {
-    helper = std::thread([&] { work(scratch_[1]); });
-  } catch (const std::system_error&) {  // no thread to be had: all on this one
-  }
-  work(scratch_[0]);
-  if (helper.joinable()) helper.join();
+  // Without a helper this thread takes every task, and the helper's turn
+  // after it finds none left.
+  run_side_by_side(
+      true, [&] { work(scratch_[0]); }, [&] { work(scratch_[1]); });
 }
 
 // A top supernode as a tall dense block of `height` rows and `columns`
@@ -262,18 +258,9 @@ bool SupernodalFactorization::factorize(const double* values, double* factor, in
   const HeldSetting one_blas_thread(openblas_threads(), 1);
   if (splits()) {
     std::atomic<bool> failed{false};
-    std::thread helper;
-    if (threads > 1) {
-      try {
-        helper = std::thread([&] { factor_group(1, values, factor, failed); });
-      } catch (const std::system_error&) {  // no thread to be had: all on this one
-      }
-    }
-    factor_group(0, values, factor, failed);
-    if (helper.joinable())
-      helper.join();
-    else
-      factor_group(1, values, factor, failed);
+    run_side_by_side(
+        threads > 1, [&] { factor_group(0, values, factor, failed); },
+        [&] { factor_group(1, values, factor, failed); });
     if (failed.load()) return false;
     for (int s : split_.top) {
       const int height = f.pi[s + 1] - f.pi[s];

@@ -110,7 +110,8 @@ class SupernodalFactorization {
   std::vector<bool> shares_tiles_;      //!< per top supernode: its tiles on two threads
   std::vector<long long> side_column_;  //!< per column, its copy in side_; else -1
   std::vector<double> side_;            //!< group 1's updates of the copied columns
-  Scratch scratch_[2];  //!< per group (the top uses group 0's; group 1's unsplit: none)
+  //! Per group, and per thread in the top's tiles (group 1's unsplit: none).
+  Scratch scratch_[2];
 };
 
 }  // namespace shellmorph
