@@ -4,6 +4,7 @@
 #include "geometry.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace shellmorph {
 namespace {
@@ -22,8 +23,8 @@ bool DihedralAngleCost::Evaluate(double const* const* x, double* residual,
                                  double** jacobians) const {
   double* const none[4] = {nullptr, nullptr, nullptr, nullptr};
   return dihedral_angle_residual(point(x[0]), point(x[1]), point(x[2]), point(x[3]), weight_,
-                                 *target_, jacobians != nullptr, residual[0],
-                                 jacobians ? jacobians : none);
+                                 std::cos(*target_), std::sin(*target_), jacobians != nullptr,
+                                 residual[0], jacobians ? jacobians : none);
 }
 
 std::vector<int> component_vertices(const std::vector<Triangle>& triangles) {

@@ -40,20 +40,24 @@ inline bool edge_length_residual(const Vec3& xi, const Vec3& xj, double weight, 
   return std::isfinite(residual);
 }
 
-//! r = w wrap(theta(x_i, x_j, x_k, x_l) - theta*); rows w dtheta/dx.
+//! r = w wrap(theta(x_i, x_j, x_k, x_l) - theta*); rows w dtheta/dx. The
+//! target angle theta* comes as its cosine and sine (angle_from).
 inline bool dihedral_angle_residual(const Vec3& xi, const Vec3& xj, const Vec3& xk, const Vec3& xl,
-                                    double weight, double target, bool jacobians, double& residual,
-                                    double* const rows[4]) {
+                                    double weight, double target_cos, double target_sin,
+                                    bool jacobians, double& residual, double* const rows[4]) {
+  double s, c;
   if (!jacobians) {
-    residual = weight * wrap_angle(dihedral_angle(xi, xj, xk, xl) - target);
+    dihedral_sine_cosine(xi, xj, xk, xl, s, c);
+    residual = weight * angle_from(s, c, target_cos, target_sin);
     return std::isfinite(residual);
   }
   WedgeGradient g;
-  residual = weight * wrap_angle(dihedral_angle_and_gradient(xi, xj, xk, xl, g) - target);
+  dihedral_sine_cosine_and_gradient(xi, xj, xk, xl, s, c, g);
+  residual = weight * angle_from(s, c, target_cos, target_sin);
   const Vec3* gradient[4] = {&g.i, &g.j, &g.k, &g.l};
   for (int b = 0; b < 4; ++b) {
     if (rows[b] == nullptr) continue;
-    for (int c = 0; c < 3; ++c) rows[b][c] = weight * (*gradient[b])[c];
+    for (int d = 0; d < 3; ++d) rows[b][d] = weight * (*gradient[b])[d];
     if (!std::isfinite(rows[b][0] + rows[b][1] + rows[b][2]))
       return false;  // a triangle of the wedge collapsed
   }

@@ -233,6 +233,10 @@ struct ShellLinearization::Impl {
   //! instead of 2.4-2.8); bench_scale's evaluation time a frame fell from
   //! 0.028-0.033 to 0.024 s.
   std::vector<double> block_weight, block_target;
+  //! Per local block, for a wedge: the cosine and sine of its target angle
+  //! (angle_from), recomputed only where the target changed (an energy
+  //! evaluation for each first guess of a frame sets the same targets).
+  std::vector<std::array<double, 2>> target_cosine_sine;
   std::vector<VolumeBlock> volumes;
   std::vector<double> residuals;  //!< per local block, from the last evaluation
   std::vector<double> jacobians;  //!< 12 per local block
@@ -463,12 +467,13 @@ void ShellLinearization::Impl::evaluate_range(const std::vector<Vec3>& x, bool w
     for (int s = 0; s < block.size; ++s)
       jacobian_slots[s] = block.unknown[s] >= 0 ? jacobian + 3 * s : nullptr;
     const std::array<int, 4>& v = block.vertices;
-    evaluated[b] = block.edge ? edge_length_residual(x[v[0]], x[v[1]], block_weight[b],
-                                                     block_target[b], with_jacobians, residuals[b],
-                                                     jacobian_slots[0], jacobian_slots[1])
-                              : dihedral_angle_residual(
-                                    x[v[0]], x[v[1]], x[v[2]], x[v[3]], block_weight[b],
-                                    block_target[b], with_jacobians, residuals[b], jacobian_slots);
+    evaluated[b] =
+        block.edge ? edge_length_residual(x[v[0]], x[v[1]], block_weight[b], block_target[b],
+                                          with_jacobians, residuals[b], jacobian_slots[0],
+                                          jacobian_slots[1])
+                   : dihedral_angle_residual(x[v[0]], x[v[1]], x[v[2]], x[v[3]], block_weight[b],
+                                             target_cosine_sine[b][0], target_cosine_sine[b][1],
+                                             with_jacobians, residuals[b], jacobian_slots);
     if (with_jacobians && second_order && block.edge &&
         (block.unknown[0] >= 0 || block.unknown[1] >= 0))
       curvature[b] =
@@ -594,9 +599,19 @@ void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
 bool ShellLinearization::second_order() const { return impl_->second_order; }
 
 void ShellLinearization::Impl::copy_targets(const ShellQuantities& q) {
+  const bool first = block_target.empty();
   block_target.resize(local.size());
-  for (size_t b = 0; b < local.size(); ++b)
-    block_target[b] = local[b].edge ? q.lengths[local[b].element] : q.angles[local[b].element];
+  target_cosine_sine.resize(local.size());
+  for (size_t b = 0; b < local.size(); ++b) {
+    if (local[b].edge) {
+      block_target[b] = q.lengths[local[b].element];
+      continue;
+    }
+    const double angle = q.angles[local[b].element];
+    if (!first && block_target[b] == angle) continue;
+    block_target[b] = angle;
+    target_cosine_sine[b] = {std::cos(angle), std::sin(angle)};
+  }
 }
 
 void ShellLinearization::set_targets(const ShellQuantities& q) {
