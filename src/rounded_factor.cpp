@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cstdint>
 #include <cstring>
-#include <system_error>
 #include <thread>
 
 namespace shellmorph {
@@ -414,29 +413,24 @@ void RoundedFactor::solve_batch(const double* const* rhs, double* const* x, int 
       backward(f, values, inverse, y, work, *s, *s + 1);
   };
   std::atomic<int> stage{0};
-  std::thread helper;
-  if (threads > 1 && uses_two_threads()) {
-    // One helper thread for both of group 1's passes (starting a thread
-    // costs about 0.05 ms here); it waits for the top in between. Group 1's
-    // backward pass writes only its own rows of y, as group 0's does.
-    try {
-      helper = std::thread([&] {
-        pass(forward, 1, side, side_work);
-        stage.store(1, std::memory_order_release);
-        while (stage.load(std::memory_order_acquire) != 2) std::this_thread::yield();
-        pass(backward, 1, y, side_work);
-      });
-    } catch (const std::system_error&) {  // no thread to be had: all on this one
-    }
-  }
-  if (helper.joinable()) {
+  // One helper for both of group 1's passes; it waits for the top in
+  // between (a thread of its own: WorkerPool). Group 1's backward pass
+  // writes only its own rows of y, as group 0's does.
+  auto helper = [&] {
+    pass(forward, 1, side, side_work);
+    stage.store(1, std::memory_order_release);
+    while (stage.load(std::memory_order_acquire) != 2) std::this_thread::yield();
+    pass(backward, 1, y, side_work);
+  };
+  WorkerPool::Job job(helper);
+  if (threads > 1 && uses_two_threads() && WorkerPool::instance().start(job)) {
     pass(forward, 0, y, work);
     while (stage.load(std::memory_order_acquire) != 1) std::this_thread::yield();
     middle();
     stage.store(2, std::memory_order_release);
     pass(backward, 0, y, work);
-    helper.join();
-  } else {
+    job.wait();
+  } else {  // one thread, or no second to be had: all on this one
     pass(forward, 0, y, work);
     pass(forward, 1, side, side_work);
     middle();
