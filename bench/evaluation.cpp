@@ -1,7 +1,11 @@
 // Times the solver's evaluations on a keyframe pair: one energy (as a trial
-// step or a first guess evaluates it) and one linearization (residuals,
-// Jacobians, gradient and the volume rows), at t = 1/2 from the linear blend
-// of the keyframes, on one thread and on two. Prints the median and the
+// step or a first guess evaluates it), one linearization (residuals,
+// Jacobians, gradient and the volume rows) and one product with J^T J from
+// the Jacobians (as the conjugate gradients take it), of the target keyframe
+// against the targets at t = 19/20 (residuals as small as in a frame's solve;
+// the target, as the bent or twisted keyframe of bench/scale.sh's pairs,
+// where the source's flat wedges would take std::atan2's fast path for a zero
+// sine), on one thread and on two. Prints the median and the
 // fastest of REPEATS runs of each, in milliseconds. Not a test.
 //
 //   bench_evaluation SOURCE TARGET [--pins FILE] [--repeats N] [--second-order]
@@ -80,15 +84,13 @@ int run(const Arguments& a) {
   const ShellModel model(source.mesh, {&target.mesh}, options.stiffness);
   std::vector<bool> fixed(source.mesh.positions.size(), false);
   for (int p : pins) fixed[p] = true;
-  std::vector<Vec3> x(source.mesh.positions.size());
-  for (size_t v = 0; v < x.size(); ++v)
-    x[v] = 0.5 * (source.mesh.positions[v] + target.mesh.positions[v]);
-  const ShellQuantities targets = model.targets({0.5});
+  const std::vector<Vec3>& x = target.mesh.positions;
+  const ShellQuantities targets = model.targets({0.95});
 
   std::printf("# %s: %zu vertices, %zu triangles, median (fastest) of %d runs, ms%s\n",
               a.source.c_str(), x.size(), source.mesh.triangles.size(), a.repeats,
               a.second_order ? ", second-order terms on" : "");
-  std::printf("%8s %18s %18s\n", "threads", "energy", "linearization");
+  std::printf("%8s %18s %18s %18s\n", "threads", "energy", "linearization", "product");
   for (int threads : {1, 2}) {
     ShellLinearization linearization(model, fixed, threads);
     linearization.set_second_order(a.second_order);
@@ -99,8 +101,15 @@ int run(const Arguments& a) {
     const auto energy = time_ms(a.repeats, [&] { sink += linearization.energy(x); });
     const auto linearize =
         time_ms(a.repeats, [&] { sink += linearization.linearize(x, gradient, volume_rows); });
-    std::printf("%8d %9.3f (%.3f) %9.3f (%.3f)%s\n", threads, energy.first, energy.second,
-                linearize.first, linearize.second, std::isfinite(sink) ? "" : " (not finite)");
+    const Eigen::VectorXd p = Eigen::VectorXd::Ones(linearization.unknowns());
+    Eigen::VectorXd product;
+    const auto multiply = time_ms(a.repeats, [&] {
+      linearization.multiply(p, product);
+      sink += product.size() > 0 ? product[0] : 0.0;
+    });
+    std::printf("%8d %9.3f (%.3f) %9.3f (%.3f) %9.3f (%.3f)%s\n", threads, energy.first,
+                energy.second, linearize.first, linearize.second, multiply.first, multiply.second,
+                std::isfinite(sink) ? "" : " (not finite)");
   }
   return 0;
 }

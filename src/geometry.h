@@ -33,34 +33,18 @@ inline double dihedral_angle(const Vec3& xi, const Vec3& xj, const Vec3& xk, con
   return std::atan2(sin_part, n1.dot(n2));
 }
 
-//! atan2(y, x), by atan's Taylor series in z = y / x where |z| <= 1/8 and x
-//! > 0 (an angle within 7.1 degrees of 0, where a solve's dihedral residuals
-//! lie): its terms to z^19, the rest below 1e-19 of the result. Elsewhere,
-//! and for non-finite input, std::atan2. Within an ulp of std::atan2
-//! (cost_functions_test.cpp), in 8.0 instead of 27.7 ns on this project's
-//! machine; std::atan2 had taken 6 % of a solve's samples on the camel.
-inline double small_angle_atan2(double y, double x) {
-  if (!(x > 0 && std::abs(y) <= 0.125 * x)) return std::atan2(y, x);
-  const double z = y / x, z2 = z * z;
-  // z - z^3/3 + z^5/5 - ... - z^19/19, as z + z z^2 (-1/3 + z^2 (1/5 - ...)).
-  const double series =
-      -1.0 / 3 +
-      z2 * (1.0 / 5 +
-            z2 * (-1.0 / 7 +
-                  z2 * (1.0 / 9 +
-                        z2 * (-1.0 / 11 +
-                              z2 * (1.0 / 13 +
-                                    z2 * (-1.0 / 15 + z2 * (1.0 / 17 + z2 * (-1.0 / 19))))))));
-  return z + z * z2 * series;
-}
-
 //! The angle of (c, s) minus the angle of (ct, st), in (-pi, pi]: the angle
 //! of (c, s) turned back by the second. (c, s) need not be a unit vector,
-//! (ct, st) must be (the cosine and sine of a target angle): wrap_angle of
-//! the difference of the two atan2s, without the first, and by
-//! small_angle_atan2 where the difference is small.
+//! (ct, st) must be (the cosine and sine of a target angle). That is
+//! wrap_angle of the difference of their atan2s, from one atan2 of a small
+//! angle where a solve's dihedral residuals lie, which std::atan2 takes a
+//! shorter way to than the dihedral angles themselves (bench_evaluation on
+//! the twisted camel, one thread: a linearization in 2.75 to 2.80 instead
+//! of 3.84 to 3.87 ms, an energy in 1.64 instead of 1.86 to 1.91; a series
+//! for atan near 0 was slower than std::atan2 there, 3.0 to 3.1 and 1.87 to
+//! 1.93).
 inline double angle_from(double s, double c, double ct, double st) {
-  return small_angle_atan2(s * ct - c * st, c * ct + s * st);
+  return std::atan2(s * ct - c * st, c * ct + s * st);
 }
 
 //! Gradient of dihedral_angle with respect to the four wedge vertices

@@ -118,33 +118,6 @@ TEST(CostFunctions, DihedralAngleSignAndRange) {
   EXPECT_TRUE(std::isnan(wrap_angle(std::nan(""))));
 }
 
-TEST(CostFunctions, SmallAngleAtan2IsWithinAnUlpOfStdAtan2) {
-  // Inside the series' range (|y| <= x / 8), at its edge, and outside it.
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> radius(1e-6, 1e6), inside(-0.124, 0.124),
-      anywhere(-M_PI, M_PI);
-  double worst = 0;
-  for (int n = 0; n < 200000; ++n) {
-    const double a = n % 4 == 3 ? anywhere(rng) : inside(rng), r = radius(rng);
-    const double y = r * std::sin(a), x = r * std::cos(a);
-    const double expected = std::atan2(y, x), got = small_angle_atan2(y, x);
-    if (expected == 0) {
-      EXPECT_EQ(got, 0.0);
-      continue;
-    }
-    worst = std::max(worst, std::abs(got - expected) / std::abs(expected));
-  }
-  EXPECT_LE(worst, 2.3e-16);  // one ulp of the result
-  for (const double x : {1.0, 1e-300, 1e300}) {
-    EXPECT_NEAR(small_angle_atan2(0.125 * x, x), std::atan2(0.125, 1.0), 3e-17);
-    EXPECT_EQ(small_angle_atan2(-0.0, x), 0.0);  // the sign of a zero residual is not kept
-  }
-  EXPECT_EQ(small_angle_atan2(0.0, 0.0), 0.0);
-  EXPECT_EQ(small_angle_atan2(1.0, -1.0), std::atan2(1.0, -1.0));
-  EXPECT_TRUE(std::isnan(small_angle_atan2(std::nan(""), 1.0)));
-  EXPECT_TRUE(std::isnan(small_angle_atan2(1.0, std::nan(""))));
-}
-
 TEST(CostFunctions, AngleFromIsTheWrappedDifference) {
   // angle_from(s, c, cos t, sin t) = wrap(atan2(s, c) - t), also across +-pi.
   std::mt19937 rng(12);
