@@ -11,6 +11,7 @@
 //   bench_evaluation SOURCE TARGET [--pins FILE] [--repeats N] [--second-order]
 
 #include "animation.h"
+#include "bench_main.h"
 #include "keyframes.h"
 #include "linearization.h"
 #include "shell.h"
@@ -117,15 +118,5 @@ int run(const Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Arguments a;
-  try {
-    if (!parse(argc, argv, a)) {
-      std::fputs(kUsage, stderr);
-      return 1;
-    }
-    return run(a);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_evaluation: %s\n", e.what());
-    return 2;
-  }
+  return bench_main<Arguments>("bench_evaluation", kUsage, argc, argv, parse, run);
 }

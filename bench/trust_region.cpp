@@ -17,6 +17,7 @@
 // 10k vertices (a product costs two gradient evaluations).
 
 #include "animation.h"
+#include "bench_main.h"
 #include "keyframes.h"
 #include "linearization.h"
 #include "shell.h"
@@ -328,15 +329,5 @@ int run(const Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Arguments a;
-  try {
-    if (!parse(argc, argv, a)) {
-      std::fputs(kUsage, stderr);
-      return 1;
-    }
-    return run(a);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_trust_region: %s\n", e.what());
-    return 2;
-  }
+  return bench_main<Arguments>("bench_trust_region", kUsage, argc, argv, parse, run);
 }

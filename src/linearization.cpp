@@ -646,7 +646,11 @@ void ShellLinearization::assemble(double* hessian) const { impl_->assemble_hessi
 // threads against one, ms a product: camel (58,608 blocks) 0.80-0.91
 // against 0.98-1.01, 10k tube 0.46-0.58 against 0.77, armadillo (156,000)
 // 2.1-2.6 against 3.6; but the 2.5k-vertex sphere (15,360) 0.24-0.25
-// against 0.16, where starting the threads costs more than they save.
+// against 0.16, where starting the threads costs more than they save. With
+// the pool's waiting threads (WorkerPool) instead of new ones, two threads
+// from 4,000 blocks on were still slower there (bench_evaluation: the 2.5k
+// sphere 0.19-0.20 against 0.17 ms, the finger's 12,000 blocks 0.175
+// against 0.115).
 void ShellLinearization::multiply(const Eigen::VectorXd& p, Eigen::VectorXd& out) {
   constexpr size_t kThreadedProductBlocks = 40000;
   Impl& m = *impl_;

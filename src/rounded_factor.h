@@ -46,8 +46,9 @@ class RoundedFactor {
   //! for tests.
   const float* block(int s) const { return blocks_[s]; }
   //! From this many entries round() splits its work over two threads: a
-  //! thread costs about 0.05 ms to start and join, and saves about 0.55 ns
-  //! an entry (rounded_factor.cpp).
+  //! thread cost about 0.05 ms to start and join when this was measured (a
+  //! pool's waiting thread takes 0.015 ms to hand work to, WorkerPool), and
+  //! saves about 0.55 ns an entry (rounded_factor.cpp).
   static constexpr std::size_t kSplitRounding = std::size_t{1} << 18;
   //! The share of the factor's entries that a solve on two threads reads
   //! one after the other: the larger group's and the top's (split()); 1
@@ -73,8 +74,10 @@ class RoundedFactor {
   void split();
   TreeSplit split_;  //!< weighed by entries
   //! The second thread must save reading this many entries: starting and
-  //! joining it takes about 0.05 ms on the project's machine, and a solve
-  //! 0.45 to 0.65 ns an entry, both passes (rounded_factor.cpp's figures).
+  //! joining one took about 0.05 ms on the project's machine when this was
+  //! measured (handing work to a pool's waiting thread 0.015 ms, WorkerPool),
+  //! and a solve 0.45 to 0.65 ns an entry, both passes (rounded_factor.cpp's
+  //! figures).
   static constexpr double kSavedWork = 1e5;
   //! solve() for R = 1 or 2 right-hand sides at once, each of n values.
   template <int R>

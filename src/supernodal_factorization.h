@@ -63,8 +63,9 @@ class SupernodalFactorization {
   double flops() const { return flops_; }
 
   //! A second thread must save this many flops: starting and joining one
-  //! takes about 0.05 ms on the project's machine, the time of some 2e5
-  //! flops of these BLAS calls on one core.
+  //! took about 0.05 ms on the project's machine when this was measured (a
+  //! pool's waiting thread 0.015 ms, WorkerPool), the time of some 2e5 flops
+  //! of these BLAS calls on one core.
   static constexpr double kSavedFlops = 1e6;
 
  private:
