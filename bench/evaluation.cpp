@@ -11,7 +11,7 @@
 //   bench_evaluation SOURCE TARGET [--pins FILE] [--repeats N] [--second-order]
 
 #include "animation.h"
-#include "bench_main.h"
+#include "bench_common.h"
 #include "keyframes.h"
 #include "linearization.h"
 #include "shell.h"
@@ -78,13 +78,10 @@ std::pair<double, double> time_ms(int repeats, const Work& work) {
 }
 
 int run(const Arguments& a) {
-  const MeshFile source = load_keyframe(a.source);
-  const MeshFile target = load_keyframe(a.target, &source);
-  const std::vector<int> pins = a.pins.empty() ? std::vector<int>{} : load_pins({a.pins}, source);
-  const InterpolationOptions options;
-  const ShellModel model(source.mesh, {&target.mesh}, options.stiffness);
-  std::vector<bool> fixed(source.mesh.positions.size(), false);
-  for (int p : pins) fixed[p] = true;
+  const BenchPair pair(a.source, a.target, a.pins);
+  const MeshFile &source = pair.source, &target = pair.target;
+  const std::vector<bool>& fixed = pair.fixed;
+  const ShellModel& model = pair.model;
   const std::vector<Vec3>& x = target.mesh.positions;
   const ShellQuantities targets = model.targets({0.95});
 

@@ -17,7 +17,7 @@
 // 10k vertices (a product costs two gradient evaluations).
 
 #include "animation.h"
-#include "bench_main.h"
+#include "bench_common.h"
 #include "keyframes.h"
 #include "linearization.h"
 #include "shell.h"
@@ -283,13 +283,11 @@ void add(Outcome& sum, const Outcome& o) {
 }
 
 int run(const Arguments& a) {
-  const MeshFile source = load_keyframe(a.source);
-  const MeshFile target = load_keyframe(a.target, &source);
-  const std::vector<int> pins = a.pins.empty() ? std::vector<int>{} : load_pins({a.pins}, source);
-  const InterpolationOptions options;
-  const ShellModel model(source.mesh, {&target.mesh}, options.stiffness);
-  std::vector<bool> fixed(source.mesh.positions.size(), false);
-  for (int p : pins) fixed[p] = true;
+  const BenchPair pair(a.source, a.target, a.pins);
+  const MeshFile &source = pair.source, &target = pair.target;
+  const std::vector<bool>& fixed = pair.fixed;
+  const ShellModel& model = pair.model;
+  const InterpolationOptions& options = pair.options;
   const double scale = length_scale(source.mesh);
   FrameSolver solver(model, fixed, scale, options.solver);
   TrustRegionNewton newton(model, fixed, scale);
