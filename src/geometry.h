@@ -20,15 +20,24 @@ inline double wrap_angle(double a) {
 
 inline double edge_length(const Vec3& xi, const Vec3& xj) { return (xj - xi).norm(); }
 
+//! The wedge's edge e = x_j - x_i and its triangles' normals n1 (of i, j, k)
+//! and n2 (of j, i, l), unnormalized: what every dihedral function below
+//! starts from.
+struct WedgeNormals {
+  Vec3 e, n1, n2;
+};
+inline WedgeNormals wedge_normals(const Vec3& xi, const Vec3& xj, const Vec3& xk, const Vec3& xl) {
+  const Vec3 e = xj - xi;
+  return {e, e.cross(xk - xi), (xl - xi).cross(e)};
+}
+
 //! Signed dihedral angle of the wedge with edge (i, j), k opposite in the
 //! triangle (i, j, k) and l opposite in the triangle (j, i, l): 0 when flat,
 //! positive where the surface is convex (a ridge seen from the side the
 //! normals point to), in (-pi, pi]. Uses atan2, so it is accurate near 0
 //! and near +-pi, where acos of a dot product is not.
 inline double dihedral_angle(const Vec3& xi, const Vec3& xj, const Vec3& xk, const Vec3& xl) {
-  const Vec3 e = xj - xi;
-  const Vec3 n1 = e.cross(xk - xi);
-  const Vec3 n2 = (xl - xi).cross(e);
+  const auto [e, n1, n2] = wedge_normals(xi, xj, xk, xl);
   const double sin_part = n1.cross(n2).dot(e) / e.norm();
   return std::atan2(sin_part, n1.dot(n2));
 }
@@ -58,9 +67,7 @@ struct WedgeGradient {
 //! atan2(s, c). Without dihedral_angle's division by the edge's length.
 inline void dihedral_sine_cosine(const Vec3& xi, const Vec3& xj, const Vec3& xk, const Vec3& xl,
                                  double& s, double& c) {
-  const Vec3 e = xj - xi;
-  const Vec3 n1 = e.cross(xk - xi);
-  const Vec3 n2 = (xl - xi).cross(e);
+  const auto [e, n1, n2] = wedge_normals(xi, xj, xk, xl);
   s = n1.cross(n2).dot(e);
   c = n1.dot(n2) * e.norm();
 }
@@ -71,10 +78,8 @@ inline void dihedral_sine_cosine(const Vec3& xi, const Vec3& xj, const Vec3& xk,
 inline void dihedral_sine_cosine_and_gradient(const Vec3& xi, const Vec3& xj, const Vec3& xk,
                                               const Vec3& xl, double& s, double& c,
                                               WedgeGradient& g) {
-  const Vec3 e = xj - xi;
+  const auto [e, n1, n2] = wedge_normals(xi, xj, xk, xl);
   const double len = e.norm();
-  const Vec3 n1 = e.cross(xk - xi);
-  const Vec3 n2 = (xl - xi).cross(e);
   s = n1.cross(n2).dot(e) / len;
   c = n1.dot(n2);
   const Vec3 u1 = n1 / n1.squaredNorm();
@@ -83,14 +88,6 @@ inline void dihedral_sine_cosine_and_gradient(const Vec3& xi, const Vec3& xj, co
   g.l = -len * u2;
   g.i = -((xk - xj).dot(e) / len) * u1 - ((xl - xj).dot(e) / len) * u2;
   g.j = ((xk - xi).dot(e) / len) * u1 + ((xl - xi).dot(e) / len) * u2;
-}
-
-//! dihedral_angle, and its gradient into `g`.
-inline double dihedral_angle_and_gradient(const Vec3& xi, const Vec3& xj, const Vec3& xk,
-                                          const Vec3& xl, WedgeGradient& g) {
-  double s, c;
-  dihedral_sine_cosine_and_gradient(xi, xj, xk, xl, s, c, g);
-  return std::atan2(s, c);
 }
 
 //! Signed volume of the tetrahedron (origin, a, b, c); summed over the

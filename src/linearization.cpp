@@ -599,8 +599,9 @@ void ShellLinearization::set_second_order(bool on) { impl_->second_order = on; }
 bool ShellLinearization::second_order() const { return impl_->second_order; }
 
 void ShellLinearization::Impl::copy_targets(const ShellQuantities& q) {
-  const bool first = block_target.empty();
-  block_target.resize(local.size());
+  // A new block's target starts as NaN, equal to no angle: its cosine and
+  // sine are computed the first time.
+  block_target.resize(local.size(), std::numeric_limits<double>::quiet_NaN());
   target_cosine_sine.resize(local.size());
   for (size_t b = 0; b < local.size(); ++b) {
     if (local[b].edge) {
@@ -608,7 +609,7 @@ void ShellLinearization::Impl::copy_targets(const ShellQuantities& q) {
       continue;
     }
     const double angle = q.angles[local[b].element];
-    if (!first && block_target[b] == angle) continue;
+    if (block_target[b] == angle) continue;
     block_target[b] = angle;
     target_cosine_sine[b] = {std::cos(angle), std::sin(angle)};
   }
