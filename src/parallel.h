@@ -4,6 +4,10 @@
 // count.
 #pragma once
 
+#ifdef __linux__
+#include <sched.h>
+#endif
+
 #include <algorithm>
 #include <condition_variable>
 #include <memory>
@@ -14,8 +18,17 @@
 
 namespace shellmorph {
 
-//! The machine's hardware threads (at least 1).
+//! The CPUs this process may run on (at least 1): those of its affinity
+//! mask where the system has one (taskset, a Slurm task's or a container's
+//! cpuset), else the machine's hardware threads. A farm task bound to one
+//! CPU of a 64-core node then evaluates on one thread, not on 64 that share
+//! it.
 inline int hardware_threads() {
+#ifdef __linux__
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) == 0 && CPU_COUNT(&allowed) > 0)
+    return CPU_COUNT(&allowed);
+#endif
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 

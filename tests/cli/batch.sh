@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end: shellmorph batch runs a manifest's jobs in order, goes on past
 # failed jobs and bad lines, ends with a summary, exits with the first
-# failure's code; --shard I/N splits the manifest without overlap.
+# failure's code; --shard I/N splits the manifest without overlap; --threads
+# N reaches every job.
 #
 #   bash batch.sh PATH_TO_shellmorph PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -47,6 +48,34 @@ check "all jobs succeed, --quiet: exit 0, stderr only the summary" \
 run_command "$SHELLMORPH" batch good.jsonl
 check "  ... summary 'batch: 2 jobs, 2 succeeded, 0 failed'" \
   -- bash -c "tail -n 1 '$ERR_FILE' | grep -q -x 'batch: 2 jobs, 2 succeeded, 0 failed'"
+
+# --threads N goes to every job: the same bytes for any N (interpolate's
+# contract), also with the jobs split over two shards side by side.
+cp a.glb a_default.glb
+cp b.gltf b_default.gltf
+for threads in 1 3; do
+  run_command "$SHELLMORPH" batch good.jsonl --threads "$threads" --quiet
+  check "--threads $threads: exit 0, the same bytes as the default" \
+    -- bash -c "test $RC = 0 && cmp a.glb a_default.glb && cmp b.gltf b_default.gltf"
+done
+rm a.glb b.gltf
+"$SHELLMORPH" batch good.jsonl --shard 0/2 --threads 1 --quiet 2>side0.txt &
+side0=$!
+"$SHELLMORPH" batch good.jsonl --shard 1/2 --threads 1 --quiet 2>side1.txt || side1_rc=$?
+wait "$side0" || side0_rc=$?
+check "two shards side by side at --threads 1: both exit 0, the same bytes" -- bash -c "
+  test '${side0_rc:-0}-${side1_rc:-0}' = 0-0 && cmp a.glb a_default.glb && cmp b.gltf b_default.gltf"
+# That the jobs get it: the most threads a job's process holds at once (the
+# pool keeps its threads), with --threads 1 fewer than with --threads 3.
+python3 "$PROJECT/samples/make_samples.py" --tube 60 48 0 tube.obj
+python3 "$PROJECT/samples/make_samples.py" --tube 60 48 60 bent.obj
+printf '0-47 2880\n' >tube_pins.txt
+printf '{"source":"tube.obj","target":"bent.obj","pins":"tube_pins.txt","frames":6,"output":"t.glb"}\n' >tube.jsonl
+one=$(most_threads "$SHELLMORPH" batch tube.jsonl --threads 1 --quiet)
+three=$(most_threads "$SHELLMORPH" batch tube.jsonl --threads 3 --quiet)
+check "--threads reaches the job: at most $one threads with 1, $three with 3" -- test "$one" -lt "$three"
+expect_failure 1 "--threads" "out of range" -- "$SHELLMORPH" batch good.jsonl --threads -1
+expect_failure 1 "--threads" -- "$SHELLMORPH" batch good.jsonl --threads many
 
 # Shards: 3 tasks together run each line once.
 for i in 0 1 2; do

@@ -143,6 +143,22 @@ stray_temporaries() {
   find "$1" -name '*.tmp-*' -print
 }
 
+#! most_threads COMMAND...: runs COMMAND (its output discarded) and prints the
+#! most threads its process held at once, sampled every 10 ms (shellmorph's
+#! pool keeps the threads it starts, so a sample catches them).
+most_threads() {
+  local pid most=0 now
+  "$@" >/dev/null 2>&1 &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    now=$(ls "/proc/$pid/task" 2>/dev/null | wc -l)
+    ((now > most)) && most=$now
+    sleep 0.01
+  done
+  wait "$pid" || true
+  echo "$most"
+}
+
 cli_finish() {
   local seconds=$((SECONDS - START_SECONDS))
   if [[ $FAILURES -eq 0 ]]; then

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The output is byte for byte the same for every --threads: on a tube large
-# enough (2.9k vertices) that the evaluation really is split among threads.
+# enough (2.9k vertices) that the evaluation really is split among threads;
+# the default follows the CPUs the process may run on.
 set -euo pipefail
 source "$(dirname "$0")/lib.bash"
 cli_setup "$@"
@@ -18,6 +19,21 @@ check "--threads 2 writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "
 check "--threads 3 writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "$WORK/t3.glb"
 expect_failure 1 "--threads" -- "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
   --threads -1 -o "$WORK/x.glb"
+
+# The default (--threads 0) is one thread per CPU the process may run on: a
+# process bound to one CPU (taskset, a farm task's cpuset) holds fewer
+# threads than the same run at --threads 2, and writes the same bytes.
+if command -v taskset >/dev/null && taskset -c 0 true 2>/dev/null; then
+  bound=$(most_threads taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+    --pins "$WORK/pins.txt" --frames 5 -o "$WORK/bound.glb")
+  two=$(most_threads taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+    --pins "$WORK/pins.txt" --frames 5 --threads 2 -o "$WORK/bound2.glb")
+  check "bound to one CPU, the default holds fewer threads ($bound) than --threads 2 ($two)" \
+    -- test "$bound" -lt "$two"
+  check "... and writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "$WORK/bound.glb"
+else
+  echo "# not run: the one-CPU check needs taskset and the right to bind a process"
+fi
 
 # Where no thread can be started (a container's process limit), the work
 # runs on the calling thread: the same bytes, not an error. The limit holds
