@@ -71,8 +71,10 @@ python3 "$PROJECT/samples/make_samples.py" --tube 60 48 0 tube.obj
 python3 "$PROJECT/samples/make_samples.py" --tube 60 48 60 bent.obj
 printf '0-47 2880\n' >tube_pins.txt
 printf '{"source":"tube.obj","target":"bent.obj","pins":"tube_pins.txt","frames":6,"output":"t.glb"}\n' >tube.jsonl
-one=$(most_threads "$SHELLMORPH" batch tube.jsonl --threads 1 --quiet)
-three=$(most_threads "$SHELLMORPH" batch tube.jsonl --threads 3 --quiet)
+# (LeakSanitizer's thread at exit, in the sanitized build, would count.)
+no_leak_check="ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+one=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 1 --quiet)
+three=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 3 --quiet)
 check "--threads reaches the job: at most $one threads with 1, $three with 3" -- test "$one" -lt "$three"
 expect_failure 1 "--threads" "out of range" -- "$SHELLMORPH" batch good.jsonl --threads -1
 expect_failure 1 "--threads" -- "$SHELLMORPH" batch good.jsonl --threads many

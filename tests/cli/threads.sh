@@ -24,9 +24,11 @@ expect_failure 1 "--threads" -- "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WOR
 # process bound to one CPU (taskset, a farm task's cpuset) holds fewer
 # threads than the same run at --threads 2, and writes the same bytes.
 if command -v taskset >/dev/null && taskset -c 0 true 2>/dev/null; then
-  bound=$(most_threads taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+  # (LeakSanitizer's thread at exit, in the sanitized build, would count.)
+  no_leak_check="ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+  bound=$(most_threads env "$no_leak_check" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
     --pins "$WORK/pins.txt" --frames 5 -o "$WORK/bound.glb")
-  two=$(most_threads taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+  two=$(most_threads env "$no_leak_check" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
     --pins "$WORK/pins.txt" --frames 5 --threads 2 -o "$WORK/bound2.glb")
   check "bound to one CPU, the default holds fewer threads ($bound) than --threads 2 ($two)" \
     -- test "$bound" -lt "$two"
