@@ -2,8 +2,9 @@
 # Jobs side by side against one job on all cores: the wall time of one
 # `shellmorph batch` over a manifest of K copies of one job (each on every
 # core, the default), against as many `batch --shard I/N --threads 1` as there
-# are cores, side by side over the same manifest, and whether both wrote the
-# same bytes.
+# are cores, side by side over the same manifest, and against one `batch
+# --jobs CORES` (one job a core, each a process of its own), and whether all
+# three wrote the same bytes.
 #
 #   bench/batch.sh [JOBS]   JOBS: copies of each job (default 4)
 #
@@ -55,24 +56,31 @@ side_by_side() {  # side_by_side MANIFEST: one shard a core at --threads 1
 }
 
 echo "# bench/batch.sh, $(date -u '+%Y-%m-%d %H:%M UTC'), $cores cores, OPENBLAS_NUM_THREADS=$OPENBLAS_NUM_THREADS"
-printf '%-8s %5s %12s %14s %8s %6s\n' pair jobs "one_batch_s" "side_by_side_s" speedup bytes
+printf '%-8s %5s %12s %14s %8s %7s %8s %6s\n' pair jobs "one_batch_s" "side_by_side_s" speedup jobs_s speedup bytes
 for pair in "${pairs[@]}"; do
   : >one.jsonl
   : >side.jsonl
+  : >jobs.jsonl
   for ((k = 0; k < copies; ++k)); do
     printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"one-%s-%d.glb"}\n' \
       "$pair" "$pair" "$pair" "$pair" "$k" >>one.jsonl
     printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"side-%s-%d.glb"}\n' \
       "$pair" "$pair" "$pair" "$pair" "$k" >>side.jsonl
+    printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"jobs-%s-%d.glb"}\n' \
+      "$pair" "$pair" "$pair" "$pair" "$k" >>jobs.jsonl
   done
   one=$(seconds "$tool" batch one.jsonl --quiet 2>>one.err)
   side=$(seconds side_by_side side.jsonl)
+  at_once=$(seconds "$tool" batch jobs.jsonl --jobs "$cores" --quiet 2>>jobs.err)
   same=yes
   for ((k = 0; k < copies; ++k)); do
     cmp -s "one-$pair-$k.glb" "side-$pair-$k.glb" || same=no
+    cmp -s "one-$pair-$k.glb" "jobs-$pair-$k.glb" || same=no
   done
-  printf '%-8s %5d %12s %14s %7.2fx %6s\n' "$pair" "$copies" "$one" "$side" \
-    "$(awk -v a="$one" -v b="$side" 'BEGIN { print a / b }')" "$same"
+  printf '%-8s %5d %12s %14s %7.2fx %7s %7.2fx %6s\n' "$pair" "$copies" "$one" "$side" \
+    "$(awk -v a="$one" -v b="$side" 'BEGIN { print a / b }')" "$at_once" \
+    "$(awk -v a="$one" -v b="$at_once" 'BEGIN { print a / b }')" "$same"
 done
 echo "# one_batch_s: one batch, every job on all $cores cores; side_by_side_s: $cores shards side by side,"
-echo "# --threads 1 each; bytes: whether both wrote the same files; load at the end: $(uptime | sed 's/.*load average: //')"
+echo "# --threads 1 each; jobs_s: one batch --jobs $cores; speedups over one_batch_s; bytes: whether all"
+echo "# three wrote the same files; load at the end: $(uptime | sed 's/.*load average: //')"

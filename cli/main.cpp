@@ -18,7 +18,7 @@ const char* const kUsage =
     "       shellmorph energy SOURCE TARGET MESH [--t T] [options]\n"
     "       shellmorph check FILE... [--json]\n"
     "       shellmorph compare A B [--tolerance REL] [--absolute FLOOR]\n"
-    "       shellmorph batch JOBS.jsonl [--shard I/N]\n"
+    "       shellmorph batch JOBS.jsonl [--shard I/N] [--jobs N]\n"
     "       shellmorph preview ANIM.glb -o SHEET.png [--frames N] [--size WxH]\n"
     "       shellmorph --help | --version\n"
     "\n"

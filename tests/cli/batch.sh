@@ -2,7 +2,7 @@
 # End-to-end: shellmorph batch runs a manifest's jobs in order, goes on past
 # failed jobs and bad lines, ends with a summary, exits with the first
 # failure's code; --shard I/N splits the manifest without overlap; --threads
-# N reaches every job.
+# N reaches every job; --jobs N runs N at a time with the same results.
 #
 #   bash batch.sh PATH_TO_shellmorph PROJECT_SOURCE_DIR
 set -euo pipefail
@@ -41,6 +41,23 @@ check "  ... nothing on stdout" -- test ! -s "$OUT_FILE"
 if [[ $(tail -n 1 "$ERR_FILE") != batch:* ]]; then show_output; fi
 check "  ... job 2's options arrived (fps 30: 3 frames end at 2/30 s)" -- grep -q '0.0666666' b.gltf
 
+# --jobs 3: the same jobs three at a time, each a process of its own: the
+# same errors (in the order the jobs end), summary, exit code and bytes.
+mkdir one_at_a_time
+cp a.glb b.gltf i.glb one_at_a_time/
+rm a.glb b.gltf i.glb
+cp "$ERR_FILE" one_at_a_time.err
+run_command "$SHELLMORPH" batch jobs.jsonl --jobs 3
+check "--jobs 3: exit 2, the summary of the run one job at a time" -- bash -c "
+  test $RC = 2 && test \"\$(tail -n 1 '$ERR_FILE')\" = \"\$(tail -n 1 one_at_a_time.err)\""
+check "  ... the same error lines, each naming its manifest line" -- bash -c "
+  diff <(sort one_at_a_time.err) <(sort '$ERR_FILE')"
+check "  ... the same bytes" -- bash -c "
+  cmp a.glb one_at_a_time/a.glb && cmp b.gltf one_at_a_time/b.gltf && cmp i.glb one_at_a_time/i.glb"
+check "  ... job 9's log: 1 frame line and the summary" -- test "$(wc -l <i.jsonl)" -eq 2
+expect_failure 1 "--jobs" "out of range" -- "$SHELLMORPH" batch jobs.jsonl --jobs 0
+expect_failure 1 "--jobs" -- "$SHELLMORPH" batch jobs.jsonl --jobs two
+
 head -n 2 jobs.jsonl >good.jsonl
 run_command "$SHELLMORPH" batch good.jsonl --quiet
 check "all jobs succeed, --quiet: exit 0, stderr only the summary" \
@@ -76,6 +93,58 @@ no_leak_check="ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 one=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 1 --quiet)
 three=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 3 --quiet)
 check "--threads reaches the job: at most $one threads with 1, $three with 3" -- test "$one" -lt "$three"
+# --jobs 2 runs two jobs at once, each a process of its own; --jobs 1 runs
+# them in its own process.
+sed 's/"t.glb"/"t1.glb"/' tube.jsonl >tubes.jsonl
+sed 's/"t.glb"/"t2.glb"/' tube.jsonl >>tubes.jsonl
+two=$(most_children env "$no_leak_check" "$SHELLMORPH" batch tubes.jsonl --jobs 2 --quiet)
+one=$(most_children env "$no_leak_check" "$SHELLMORPH" batch tubes.jsonl --jobs 1 --quiet)
+check "--jobs 2: two job processes at once ($two; $one with --jobs 1)" -- test "$two-$one" = 2-0
+check "  ... both written, the same bytes" -- bash -c "cmp t1.glb t.glb && cmp t2.glb t.glb"
+# A batch stopped by a signal (a farm's scheduler stopping the task) takes
+# its running jobs with it: two jobs of some seconds each (a 10k-vertex tube,
+# 24 frames), stopped as soon as both have started, are gone within 2 s.
+python3 "$PROJECT/samples/make_samples.py" --tube 160 64 0 long.obj
+python3 "$PROJECT/samples/make_samples.py" --tube 160 64 180 long_bent.obj
+printf '0-63 10240\n' >long_pins.txt
+for k in 1 2; do
+  printf '{"source":"long.obj","target":"long_bent.obj","pins":"long_pins.txt","frames":24,"output":"long%d.glb"}\n' "$k"
+done >long.jsonl
+"$SHELLMORPH" batch long.jsonl --jobs 2 --quiet 2>/dev/null &
+batch_pid=$!
+children=""
+for _ in $(seq 200); do
+  children=$(cat "/proc/$batch_pid/task/$batch_pid/children" 2>/dev/null || true)
+  [[ $(wc -w <<<"$children") -eq 2 ]] && break
+  sleep 0.01
+done
+kill -TERM "$batch_pid"
+wait "$batch_pid" 2>/dev/null || true
+left=""
+for _ in $(seq 100); do
+  left=""
+  for child in $children; do kill -0 "$child" 2>/dev/null && left+=" $child"; done
+  [[ -z $left ]] && break
+  sleep 0.02
+done
+check "a batch killed by SIGTERM: its 2 running jobs end too (left:${left:- none})" \
+  -- test "$(wc -w <<<"$children")-$left" = 2-
+# Where no process can be started (a process limit; as in threads.sh, the
+# run is nobody's, limited to 1 process), the jobs run in the batch's own.
+if [[ $(id -u) -eq 0 ]] && command -v runuser >/dev/null && command -v prlimit >/dev/null; then
+  limited=$WORK/limited
+  mkdir "$limited"
+  cp tube.obj bent.obj tube_pins.txt tubes.jsonl "$limited/"
+  chmod 755 "$WORK"
+  chmod 777 "$limited"
+  run_command runuser -u nobody -- env "$no_leak_check" OPENBLAS_NUM_THREADS=1 \
+    prlimit --nproc=1 bash -c "cd '$limited' && '$SHELLMORPH' batch tubes.jsonl --jobs 2 --threads 1"
+  check "--jobs 2 with no process to be had: exit 0, both jobs here, a note each" -- bash -c "
+    test $RC = 0 && test \$(grep -c '^note: tubes.jsonl:[12]: cannot start a process' '$ERR_FILE') = 2"
+  check "  ... the same bytes" -- bash -c "cmp '$limited/t1.glb' t.glb && cmp '$limited/t2.glb' t.glb"
+else
+  echo "# not run: the process-limit check needs root, runuser and prlimit"
+fi
 expect_failure 1 "--threads" "out of range" -- "$SHELLMORPH" batch good.jsonl --threads -1
 expect_failure 1 "--threads" -- "$SHELLMORPH" batch good.jsonl --threads many
 

@@ -143,21 +143,29 @@ stray_temporaries() {
   find "$1" -name '*.tmp-*' -print
 }
 
-#! most_threads COMMAND...: runs COMMAND (its output discarded) and prints the
-#! most threads its process held at once, sampled every 10 ms (shellmorph's
-#! pool keeps the threads it starts, so a sample catches them).
-most_threads() {
-  local pid most=0 now
+#! most_during COUNT COMMAND...: runs COMMAND (its output discarded) and
+#! prints the largest number `COUNT PID` printed while it ran, sampled every
+#! 10 ms.
+most_during() {
+  local count=$1 pid most=0 now
+  shift
   "$@" >/dev/null 2>&1 &
   pid=$!
   while kill -0 "$pid" 2>/dev/null; do
-    now=$(ls "/proc/$pid/task" 2>/dev/null | wc -l)
+    now=$("$count" "$pid")
     ((now > most)) && most=$now
     sleep 0.01
   done
   wait "$pid" || true
   echo "$most"
 }
+thread_count() { ls "/proc/$1/task" 2>/dev/null | wc -l; }
+child_count() { cat "/proc/$1/task/$1/children" 2>/dev/null | wc -w; }
+#! The most threads COMMAND's process held at once (shellmorph's pool keeps
+#! the threads it starts, so a sample catches them).
+most_threads() { most_during thread_count "$@"; }
+#! The most child processes COMMAND's process had at once.
+most_children() { most_during child_count "$@"; }
 
 cli_finish() {
   local seconds=$((SECONDS - START_SECONDS))
