@@ -40,7 +40,7 @@ const char* const kHelp =
     "                 time, in this process); the same outputs, errors, summary\n"
     "                 and exit status. Jobs side by side use the cores better than\n"
     "                 one on all of them: on a 2-core machine --jobs 2 finished\n"
-    "                 the same jobs up to 1.5 times sooner. Memory adds up\n"
+    "                 the same jobs 1.3 to 1.65 times sooner. Memory adds up\n"
     "  --threads N    pass --threads N to every job (0: one per CPU the process\n"
     "                 may run on; the default, divided among --jobs)\n"
     "  --keep-going   go on past a failed job (the default; there is no other mode)\n"
