@@ -58,16 +58,11 @@ side_by_side() {  # side_by_side MANIFEST: one shard a core at --threads 1
 echo "# bench/batch.sh, $(date -u '+%Y-%m-%d %H:%M UTC'), $cores cores, OPENBLAS_NUM_THREADS=$OPENBLAS_NUM_THREADS"
 printf '%-8s %5s %12s %14s %8s %7s %8s %6s\n' pair jobs "one_batch_s" "side_by_side_s" speedup jobs_s speedup bytes
 for pair in "${pairs[@]}"; do
-  : >one.jsonl
-  : >side.jsonl
-  : >jobs.jsonl
-  for ((k = 0; k < copies; ++k)); do
-    printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"one-%s-%d.glb"}\n' \
-      "$pair" "$pair" "$pair" "$pair" "$k" >>one.jsonl
-    printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"side-%s-%d.glb"}\n' \
-      "$pair" "$pair" "$pair" "$pair" "$k" >>side.jsonl
-    printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"jobs-%s-%d.glb"}\n' \
-      "$pair" "$pair" "$pair" "$pair" "$k" >>jobs.jsonl
+  for run in one side jobs; do  # a manifest for each way, writing RUN-PAIR-K.glb
+    for ((k = 0; k < copies; ++k)); do
+      printf '{"source":"%s-0.obj","target":"%s-1.obj","pins":"%s-pins.txt","frames":24,"output":"%s-%s-%d.glb"}\n' \
+        "$pair" "$pair" "$pair" "$run" "$pair" "$k"
+    done >"$run.jsonl"
   done
   one=$(seconds "$tool" batch one.jsonl --quiet 2>>one.err)
   side=$(seconds side_by_side side.jsonl)

@@ -88,8 +88,7 @@ python3 "$PROJECT/samples/make_samples.py" --tube 60 48 0 tube.obj
 python3 "$PROJECT/samples/make_samples.py" --tube 60 48 60 bent.obj
 printf '0-47 2880\n' >tube_pins.txt
 printf '{"source":"tube.obj","target":"bent.obj","pins":"tube_pins.txt","frames":6,"output":"t.glb"}\n' >tube.jsonl
-# (LeakSanitizer's thread at exit, in the sanitized build, would count.)
-no_leak_check="ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+no_leak_check=$(no_leak_check)  # LeakSanitizer's thread at exit would count
 one=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 1 --quiet)
 three=$(most_threads env "$no_leak_check" "$SHELLMORPH" batch tube.jsonl --threads 3 --quiet)
 check "--threads reaches the job: at most $one threads with 1, $three with 3" -- test "$one" -lt "$three"
@@ -131,14 +130,9 @@ check "a batch killed by SIGTERM: its 2 running jobs end too (left:${left:- none
   -- test "$(wc -w <<<"$children")-$left" = 2-
 # Where no process can be started (a process limit; as in threads.sh, the
 # run is nobody's, limited to 1 process), the jobs run in the batch's own.
-if [[ $(id -u) -eq 0 ]] && command -v runuser >/dev/null && command -v prlimit >/dev/null; then
-  limited=$WORK/limited
-  mkdir "$limited"
-  cp tube.obj bent.obj tube_pins.txt tubes.jsonl "$limited/"
-  chmod 755 "$WORK"
-  chmod 777 "$limited"
-  run_command runuser -u nobody -- env "$no_leak_check" OPENBLAS_NUM_THREADS=1 \
-    prlimit --nproc=1 bash -c "cd '$limited' && '$SHELLMORPH' batch tubes.jsonl --jobs 2 --threads 1"
+if can_limit_processes; then
+  limited=$(limited_folder tube.obj bent.obj tube_pins.txt tubes.jsonl)
+  run_command limited bash -c "cd '$limited' && '$SHELLMORPH' batch tubes.jsonl --jobs 2 --threads 1"
   check "--jobs 2 with no process to be had: exit 0, both jobs here, a note each" -- bash -c "
     test $RC = 0 && test \$(grep -c '^note: tubes.jsonl:[12]: cannot start a process' '$ERR_FILE') = 2"
   check "  ... the same bytes" -- bash -c "cmp '$limited/t1.glb' t.glb && cmp '$limited/t2.glb' t.glb"

@@ -143,6 +143,34 @@ stray_temporaries() {
   find "$1" -name '*.tmp-*' -print
 }
 
+#! An environment setting for `env` that turns LeakSanitizer off (in the
+#! sanitized build): its thread at exit would count among a process's
+#! threads, and where no thread can be started it cannot run.
+no_leak_check() { echo "ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"; }
+
+#! True where a run can be limited to one process: the limit holds for users
+#! other than root, so the run is nobody's (root, runuser and prlimit needed).
+can_limit_processes() {
+  [[ $(id -u) -eq 0 ]] && command -v runuser >/dev/null && command -v prlimit >/dev/null
+}
+
+#! limited_folder FILE...: makes $WORK/limited, writable by nobody, with
+#! copies of FILEs, and prints its path.
+limited_folder() {
+  local folder=$WORK/limited
+  mkdir "$folder"
+  cp "$@" "$folder/"
+  chmod 755 "$WORK"
+  chmod 777 "$folder"
+  echo "$folder"
+}
+
+#! limited COMMAND...: COMMAND as nobody, limited to one process (no thread
+#! or child can be started), OpenBLAS on one thread, no leak check.
+limited() {
+  runuser -u nobody -- env "$(no_leak_check)" OPENBLAS_NUM_THREADS=1 prlimit --nproc=1 "$@"
+}
+
 #! most_during COUNT COMMAND...: runs COMMAND (its output discarded) and
 #! prints the largest number `COUNT PID` printed while it ran, sampled every
 #! 10 ms.

@@ -24,11 +24,9 @@ expect_failure 1 "--threads" -- "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WOR
 # process bound to one CPU (taskset, a farm task's cpuset) holds fewer
 # threads than the same run at --threads 2, and writes the same bytes.
 if command -v taskset >/dev/null && taskset -c 0 true 2>/dev/null; then
-  # (LeakSanitizer's thread at exit, in the sanitized build, would count.)
-  no_leak_check="ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
-  bound=$(most_threads env "$no_leak_check" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+  bound=$(most_threads env "$(no_leak_check)" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
     --pins "$WORK/pins.txt" --frames 5 -o "$WORK/bound.glb")
-  two=$(most_threads env "$no_leak_check" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
+  two=$(most_threads env "$(no_leak_check)" taskset -c 0 "$SHELLMORPH" interpolate "$WORK/tube.obj" "$WORK/bent.obj" \
     --pins "$WORK/pins.txt" --frames 5 --threads 2 -o "$WORK/bound2.glb")
   check "bound to one CPU, the default holds fewer threads ($bound) than --threads 2 ($two)" \
     -- test "$bound" -lt "$two"
@@ -41,14 +39,9 @@ fi
 # runs on the calling thread: the same bytes, not an error. The limit holds
 # for users other than root, so the run is nobody's, limited to 1 process.
 # (No leak check there: LeakSanitizer needs a thread of its own.)
-if [[ $(id -u) -eq 0 ]] && command -v runuser > /dev/null && command -v prlimit > /dev/null; then
-  limited=$WORK/limited
-  mkdir "$limited"
-  cp "$WORK/tube.obj" "$WORK/bent.obj" "$WORK/pins.txt" "$limited/"
-  chmod 755 "$WORK"
-  chmod 777 "$limited"
-  expect_success "--threads 2 with no thread to be had" -- runuser -u nobody -- \
-    env ASAN_OPTIONS=detect_leaks=0 OPENBLAS_NUM_THREADS=1 prlimit --nproc=1 \
+if can_limit_processes; then
+  limited=$(limited_folder "$WORK/tube.obj" "$WORK/bent.obj" "$WORK/pins.txt")
+  expect_success "--threads 2 with no thread to be had" -- limited \
     "$SHELLMORPH" interpolate "$limited/tube.obj" "$limited/bent.obj" --pins "$limited/pins.txt" \
     --frames 5 --threads 2 -o "$limited/t2.glb"
   check "... writes the same bytes as --threads 1" -- cmp "$WORK/t1.glb" "$limited/t2.glb"
