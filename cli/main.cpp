@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "errors.h"
+#include "signal_cleanup.h"
 
 #include <clocale>
 #include <cstdio>
@@ -68,6 +69,7 @@ int dispatch(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
   std::setlocale(LC_ALL, "C");
   std::ios::sync_with_stdio(true);
+  shellmorph::remove_files_on_signals();
   try {
     return dispatch(std::vector<std::string>(argv + 1, argv + argc));
   } catch (const shellmorph::Error& e) {

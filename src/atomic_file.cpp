@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <streambuf>
 #include <vector>
 
 #include "errors.h"
+#include "signal_cleanup.h"
 
 namespace shellmorph {
 namespace {
@@ -96,7 +98,8 @@ mode_t permissions_for(const std::string& path) {
 }
 
 //! Owns the temporary file until it has been renamed into place: closes the
-//! descriptor and removes the file on every early exit.
+//! descriptor and removes the file on every early exit, and on a signal that
+//! ends the process meanwhile (RemovedOnSignal).
 class TemporaryFile {
  public:
   explicit TemporaryFile(const std::string& path) {
@@ -106,6 +109,7 @@ class TemporaryFile {
     fd_ = ::mkstemp(name.data());
     if (fd_ < 0) throw_cannot_write(path, errno);
     name_ = name.data();
+    on_signal_ = std::make_unique<RemovedOnSignal>(name_);
   }
   TemporaryFile(const TemporaryFile&) = delete;
   TemporaryFile& operator=(const TemporaryFile&) = delete;
@@ -124,12 +128,16 @@ class TemporaryFile {
     return result == 0 ? 0 : errno;
   }
   //! From now on the file is `path`'s and must not be removed.
-  void commit() { committed_ = true; }
+  void commit() {
+    committed_ = true;
+    on_signal_->release();
+  }
 
  private:
   int fd_ = -1;
   std::string name_;
   bool committed_ = false;
+  std::unique_ptr<RemovedOnSignal> on_signal_;
 };
 
 //! Makes the rename itself durable. Best effort: the new file is already

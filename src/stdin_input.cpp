@@ -27,6 +27,7 @@ TemporaryFile::TemporaryFile(const std::string& extension) {
     throw OutputError(name + ": cannot create a temporary file (" + std::strerror(errno) + ")");
   ::close(fd);
   path_ = buffer.data();
+  on_signal_ = std::make_unique<RemovedOnSignal>(path_);
 }
 
 TemporaryFile::~TemporaryFile() { std::remove(path_.c_str()); }

@@ -3,7 +3,10 @@
 // pipe is spooled through a temporary file of the right extension.
 #pragma once
 
+#include <memory>
 #include <string>
+
+#include "signal_cleanup.h"
 
 namespace shellmorph {
 
@@ -12,7 +15,7 @@ namespace shellmorph {
 bool is_stdin_format(const std::string& format);
 
 //! A temporary file, "$TMPDIR/shellmorph-XXXXXX.EXT", removed when the object
-//! goes out of scope.
+//! goes out of scope, or by a signal that ends the process (RemovedOnSignal).
 class TemporaryFile {
  public:
   //! \throw OutputError if the file cannot be created
@@ -25,6 +28,7 @@ class TemporaryFile {
 
  private:
   std::string path_;
+  std::unique_ptr<RemovedOnSignal> on_signal_;
 };
 
 //! Copies all of standard input into a new temporary file with extension

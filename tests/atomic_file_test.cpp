@@ -1,7 +1,8 @@
 #include "atomic_file.h"
 
-#include <dirent.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -13,43 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "child_process.h"
 #include "errors.h"
+#include "scratch_dir.h"
+#include "signal_cleanup.h"
 
 namespace shellmorph {
 namespace {
-
-//! A fresh directory under the test temp dir, removed with its files.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string name = ::testing::TempDir() + "/atomic_file_test-XXXXXX";
-    if (::mkdtemp(name.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = name;
-  }
-  ~ScratchDir() {
-    for (const std::string& file : files()) ::unlink((path_ + "/" + file).c_str());
-    ::rmdir(path_.c_str());
-  }
-  const std::string& path() const { return path_; }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-
-  //! Names of the regular files in the directory, sorted.
-  std::vector<std::string> files() const {
-    std::vector<std::string> names;
-    if (DIR* dir = ::opendir(path_.c_str())) {
-      while (const dirent* entry = ::readdir(dir)) {
-        const std::string name = entry->d_name;
-        if (name != "." && name != "..") names.push_back(name);
-      }
-      ::closedir(dir);
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
- private:
-  std::string path_;
-};
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -172,6 +143,47 @@ TEST(AtomicFile, ExceptionFromTheWriterPropagatesAndLeavesTheExistingFileIntact)
   EXPECT_THROW(write_file_atomically(dir / "out.txt", throws_halfway), std::logic_error);
   EXPECT_EQ(read_all(dir / "out.txt"), "precious\n");
   EXPECT_EQ(dir.files(), std::vector<std::string>{"out.txt"});
+}
+
+// A farm's SIGTERM (or Ctrl-C) while the contents are on their way: the
+// process ends by the signal, the temporary goes with it, and the file it
+// was to replace keeps its bytes. Without remove_files_on_signals the
+// temporary stays (out.txt.tmp-XXXXXX, 100,000 bytes).
+TEST(AtomicFile, ASignalDuringTheWriteRemovesTheTemporary) {
+  ScratchDir dir;
+  write_plain(dir / "out.txt", "precious\n");
+  const ChildEnd end = run_in_child([&] {
+    remove_files_on_signals();
+    write_file_atomically(dir / "out.txt", [](std::ostream& out) {
+      out << std::string(100000, 'x');
+      ::raise(SIGTERM);
+    });
+  });
+  EXPECT_EQ(end.signal, SIGTERM);
+  EXPECT_EQ(read_all(dir / "out.txt"), "precious\n");
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"out.txt"});
+}
+
+// A file-size limit below the contents (ulimit -f): an OutputError naming the
+// path and EFBIG's reason, not SIGXFSZ ending the process mid-write.
+TEST(AtomicFile, AFileSizeLimitIsAnOutputError) {
+  ScratchDir dir;
+  const ChildEnd end = run_in_child([&] {
+    remove_files_on_signals();
+    const rlimit limit{4096, 4096};
+    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(10);
+    try {
+      write_file_atomically(dir / "big.bin", writes(std::string(100000, 'x')));
+    } catch (const OutputError& error) {
+      ::_exit(std::string(error.what()) == dir / "big.bin" + ": cannot write (File too large)"
+                  ? 0
+                  : 11);
+    }
+    ::_exit(12);
+  });
+  EXPECT_EQ(end.signal, 0);
+  EXPECT_EQ(end.exit_code, 0);
+  EXPECT_TRUE(dir.files().empty());
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
 #include "gltf_writer.h"
 
-#include <dirent.h>
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
@@ -26,6 +25,7 @@
 #include "gltf_validator.h"
 #include "mesh_io.h"
 #include "output_files.h"
+#include "scratch_dir.h"
 #include "source_asset.h"
 #include "test_meshes.h"
 #include "textured_gltf.h"
@@ -133,37 +133,6 @@ Frames affine_frames(const TriangleMesh& mesh, int n) {
 
 // ---------------------------------------------------------------------------
 // Files and reading back.
-
-//! A fresh directory under the test temp dir, removed with its files.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string name = ::testing::TempDir() + "/gltf_writer_test-XXXXXX";
-    if (::mkdtemp(name.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = name;
-  }
-  ~ScratchDir() {
-    for (const std::string& file : files()) ::unlink((path_ + "/" + file).c_str());
-    ::rmdir(path_.c_str());
-  }
-  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
-
-  std::vector<std::string> files() const {
-    std::vector<std::string> names;
-    if (DIR* dir = ::opendir(path_.c_str())) {
-      while (const dirent* entry = ::readdir(dir)) {
-        const std::string name = entry->d_name;
-        if (name != "." && name != "..") names.push_back(name);
-      }
-      ::closedir(dir);
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
- private:
-  std::string path_;
-};
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

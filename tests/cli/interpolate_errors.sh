@@ -250,5 +250,12 @@ expect_failure 4 "folder.glb: cannot write (Is a directory)" \
   -- "$SHELLMORPH" interpolate "$BOX" "$PULLED" --frames 3 -o "$OUT/folder.glb"
 check "  ... folder.glb is still an empty directory" -- test -d "$OUT/folder.glb" -a -z "$(ls -A "$OUT/folder.glb")"
 check "  ... no temporaries left in the output folder" -- test -z "$(stray_temporaries "$OUT")"
+# A file-size limit (ulimit -f) below the output's size: the write fails with
+# EFBIG instead of SIGXFSZ killing the process halfway through it.
+make_sentinel "$OUT/limited.glb"
+expect_failure 4 "limited.glb: cannot write (File too large)" \
+  -- prlimit --fsize=4096 "$SHELLMORPH" interpolate "$BOX" "$PULLED" --frames 40 -o "$OUT/limited.glb"
+check "  ... limited.glb keeps its bytes, no temporaries left" \
+  -- bash -c "cmp -s '$OUT/limited.glb' '$WORK/sentinel' && test -z \"\$(find '$OUT' -name '*.tmp-*')\""
 
 cli_finish

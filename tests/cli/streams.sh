@@ -51,6 +51,35 @@ RC=0
   >"$OUT_FILE" 2>"$ERR_FILE" || RC=$?
 check "empty stdin: exit 2, 'standard input is empty'" \
   -- bash -c "test $RC -eq 2 && grep -q 'standard input is empty' '$ERR_FILE'"
+# Signals: the spooled output ('-o -' is written to a temporary file, then
+# copied out) does not outlive the process. A reader that goes away early
+# ends it by SIGPIPE, as it would any pipeline stage; a farm's SIGTERM while
+# the output waits for a reader that is slow ends it by SIGTERM.
+TUBE=$SAMPLES/tube.obj
+BENT=$SAMPLES/tube_bent90.obj
+TUBE_PINS=$SAMPLES/tube_pins.txt
+mkdir "$WORK/tmp-pipe" "$WORK/tmp-term"
+RC=$(TMPDIR=$WORK/tmp-pipe bash -c '"$@" 2>/dev/null | head -c 4 >/dev/null; echo "${PIPESTATUS[0]}"' \
+  _ "$SHELLMORPH" interpolate "$TUBE" "$BENT" --pins "$TUBE_PINS" -o -)
+check "'-o -' into a reader that stops after 4 bytes: ended by SIGPIPE (141), its TMPDIR empty" \
+  -- test "$RC" -eq 141 -a -z "$(ls -A "$WORK/tmp-pipe")"
+mkfifo "$WORK/slow"
+exec 3<>"$WORK/slow"  # a reader that never reads: the copy blocks once the pipe is full
+TMPDIR=$WORK/tmp-term "$SHELLMORPH" interpolate "$TUBE" "$BENT" --pins "$TUBE_PINS" -o - \
+  >"$WORK/slow" 2>/dev/null &
+PID=$!
+for _ in $(seq 600); do
+  compgen -G "$WORK/tmp-term/shellmorph-*.glb" >/dev/null && break
+  sleep 0.1
+done
+SPOOLED=$(ls -A "$WORK/tmp-term")
+sleep 0.5
+kill -TERM "$PID"
+RC=0
+wait "$PID" || RC=$?
+exec 3>&-
+check "'-o -' blocked on a full pipe, then SIGTERM: ended by it (143), '$SPOOLED' removed" \
+  -- test "$RC" -eq 143 -a -n "$SPOOLED" -a -z "$(ls -A "$WORK/tmp-term")"
 check "no temporary files left in \$TMPDIR" -- test -z "$(find "${TMPDIR:-/tmp}" -maxdepth 1 -name 'shellmorph-??????.*' -newer "$WORK/file.glb" 2>/dev/null)"
 
 for file in "${FILES[@]}"; do
