@@ -8,6 +8,7 @@
 #include "gltf_writer.h"
 #include "keyframes.h"
 #include "mesh_check.h"
+#include "parallel.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -48,9 +49,10 @@ const char* const kHelp =
     "                     needs more is solved in substeps\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve\n"
     "                     with stock Ceres instead, for comparison (slower)\n"
-    "  --threads N        threads evaluating the energy (and two of them the\n"
-    "                     factorization and the triangular solves); 0 = one per core\n"
-    "                     (default)\n"
+    "  --threads N        threads evaluating the energy and checking the steps for\n"
+    "                     self-intersections (and two of them the factorization\n"
+    "                     and the triangular solves); 0 = one per CPU this process\n"
+    "                     may run on (default); the output is the same for every N\n"
     "  -q, --quiet        print no notes or warnings (the report still goes to stdout)\n"
     "  -h, --help         this text\n"
     "\n"
@@ -130,9 +132,10 @@ std::string number_list(const std::vector<double>& values) {
 
 // "warning: the deformed surface self-intersects ...", or with --steps the
 // steps that do; frames[0], the rest shape, is not checked.
-void report_crossings(const TriangleMesh& rest, const std::vector<std::vector<Vec3>>& frames) {
+void report_crossings(const TriangleMesh& rest, const std::vector<std::vector<Vec3>>& frames,
+                      int threads) {
   const std::vector<std::vector<Vec3>> steps(frames.begin() + 1, frames.end());
-  std::vector<int> crossing = self_intersecting_frames(rest, steps);
+  std::vector<int> crossing = self_intersecting_frames(rest, steps, threads);
   if (crossing.empty()) return;
   if (steps.size() == 1) {
     std::fprintf(stderr,
@@ -190,7 +193,7 @@ int run_deform(const std::vector<std::string>& args) {
                    "warning: the solve did not converge (%s); more --max-iterations or "
                    "--steps may help\n",
                    d.steps.back().solve.reason.c_str());
-    report_crossings(rest.mesh, d.frames);
+    report_crossings(rest.mesh, d.frames, threads_for(s.deformation.solver.threads));
     const std::string dents =
         deformation_dent_warning(rest.mesh, meshes, d.frames, s.deformation.stiffness);
     if (!dents.empty()) std::fprintf(stderr, "%s\n", dents.c_str());

@@ -10,6 +10,7 @@
 #include "keyframes.h"
 #include "mesh_check.h"
 #include "mesh_io.h"
+#include "parallel.h"
 #include "progress.h"
 #include "stdin_input.h"
 
@@ -68,10 +69,11 @@ const char* const kHelp =
     "                     Bezier x1,y1,x2,y2; maps frame k/(N-1) to the time t\n"
     "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"
     "                     frame with stock Ceres instead, for comparison (slower)\n"
-    "  --threads N        threads evaluating the energy (and two of them the\n"
-    "                     factorization and the triangular solves); 0 = one per CPU\n"
-    "                     this process may run on (default: taskset and cpusets\n"
-    "                     count); the output is the same for every N\n"
+    "  --threads N        threads evaluating the energy and checking the frames for\n"
+    "                     self-intersections (and two of them the factorization\n"
+    "                     and the triangular solves); 0 = one per CPU this process\n"
+    "                     may run on (default: taskset and cpusets count); the\n"
+    "                     output is the same for every N\n"
     "  --no-extrapolate   start each frame from the previous one, not from the\n"
     "                     previous ones extrapolated (line, parabola, cubic, also\n"
     "                     through the end keyframe; the lowest energy wins), nor the\n"
@@ -377,7 +379,8 @@ int run_interpolate(const std::vector<std::string>& args) {
                            });
   if (progress) progress->finish();
   if (!s.quiet) report_substeps(animation.reports);
-  const std::vector<int> crossing = self_intersecting_frames(source.mesh, animation.frames);
+  const std::vector<int> crossing = self_intersecting_frames(
+      source.mesh, animation.frames, threads_for(s.interpolation.solver.threads));
   if (!crossing.empty() && !s.quiet)
     std::fprintf(stderr, "%s\n", crossing_warning("frame", crossing).c_str());
   if (const std::string dents = folds.message(); !dents.empty() && !s.quiet)

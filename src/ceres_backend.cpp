@@ -61,7 +61,7 @@ struct CeresFrameSolver::Impl {
     ceres::Solver::Options o;
     o.minimizer_type = ceres::TRUST_REGION;
     o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    o.num_threads = options.threads > 0 ? options.threads : hardware_threads();
+    o.num_threads = threads_for(options.threads);
     if (options.backend == SolverBackend::ceres_cgnr) {
       o.linear_solver_type = ceres::CGNR;
       o.preconditioner_type = ceres::SUBSET;

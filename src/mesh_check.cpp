@@ -13,13 +13,16 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <tuple>
 
 #include "animation.h"  // length_scale
 #include "errors.h"
 #include "mesh_io.h"
+#include "parallel.h"
 #include "validation.h"
 
 namespace shellmorph {
@@ -365,21 +368,48 @@ std::vector<FileCheck> check_files(const std::vector<std::string>& paths) {
   return checks;
 }
 
+// A frame's check took 0.028 s on a 9,770-vertex camel (0.68 s of a 3.4 s
+// run of 24 frames), so the frames are shared among threads, each with a
+// surface of its own, taking the next frame not yet taken (a frame that
+// intersects ends its check early, so fixed ranges can come out uneven). On
+// two threads: the camel 0.34 s, the 10k tube bent by 180 degrees 0.29 to
+// 0.36 s instead of 0.56 to 0.59.
 std::vector<int> self_intersecting_frames(const TriangleMesh& mesh,
-                                          const std::vector<std::vector<Vec3>>& frames) {
-  Surface surface;
-  for (const Vec3& p : mesh.positions) surface.add_vertex(to_point(p));
-  for (const Triangle& t : mesh.triangles) {
-    surface.add_face(Surface::Vertex_index(static_cast<Surface::size_type>(t[0])),
-                     Surface::Vertex_index(static_cast<Surface::size_type>(t[1])),
-                     Surface::Vertex_index(static_cast<Surface::size_type>(t[2])));
-  }
+                                          const std::vector<std::vector<Vec3>>& frames,
+                                          int threads) {
+  const int count = static_cast<int>(frames.size());
+  const int workers = std::clamp(threads, 1, std::max(count, 1));
+  std::vector<char> intersects(frames.size(), 0);
+  std::vector<std::exception_ptr> failures(workers);
+  std::atomic<int> next_frame{0};
+  parallel_for(
+      workers, workers,
+      [&](int first_worker, int end_worker) {
+        for (int w = first_worker; w < end_worker; ++w) {
+          try {
+            Surface surface;
+            for (const Vec3& p : mesh.positions) surface.add_vertex(to_point(p));
+            for (const Triangle& t : mesh.triangles) {
+              surface.add_face(Surface::Vertex_index(static_cast<Surface::size_type>(t[0])),
+                               Surface::Vertex_index(static_cast<Surface::size_type>(t[1])),
+                               Surface::Vertex_index(static_cast<Surface::size_type>(t[2])));
+            }
+            for (int k = next_frame++; k < count; k = next_frame++) {
+              for (const Surface::Vertex_index v : surface.vertices())
+                surface.point(v) = to_point(frames[k][v]);
+              intersects[k] = PMP::does_self_intersect(surface) ? 1 : 0;
+            }
+          } catch (...) {  // parallel_for's bodies must not throw: rethrown below
+            failures[w] = std::current_exception();
+          }
+        }
+      },
+      1);
+  for (const std::exception_ptr& failure : failures)
+    if (failure) std::rethrow_exception(failure);
   std::vector<int> intersecting;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    for (const Surface::Vertex_index v : surface.vertices())
-      surface.point(v) = to_point(frames[k][v]);
-    if (PMP::does_self_intersect(surface)) intersecting.push_back(static_cast<int>(k));
-  }
+  for (int k = 0; k < count; ++k)
+    if (intersects[k]) intersecting.push_back(k);
   return intersecting;
 }
 

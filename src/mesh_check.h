@@ -103,14 +103,16 @@ struct FileCheck {
 //! compared with the first. A file that fails to load is reported, not thrown.
 std::vector<FileCheck> check_files(const std::vector<std::string>& paths);
 
-//! Frames (indices into `frames`) whose surface, the triangles of `mesh` at
-//! that frame's positions, intersects itself or has a collinear triangle.
-//! Uses CGAL's box-intersection filter with exact predicates, one frame at a
-//! time (no TBB here), stopping at each frame's first intersection.
+//! Frames (indices into `frames`, ascending) whose surface, the triangles of
+//! `mesh` at that frame's positions, intersects itself or has a collinear
+//! triangle. Uses CGAL's box-intersection filter with exact predicates,
+//! stopping at each frame's first intersection, the frames shared among up
+//! to `threads` threads (no TBB here; the same result for every count).
 //! \pre `mesh` is validated (manifold, oriented); every frame has
 //!      mesh.vertex_count() finite positions.
 std::vector<int> self_intersecting_frames(const TriangleMesh& mesh,
-                                          const std::vector<std::vector<Vec3>>& frames);
+                                          const std::vector<std::vector<Vec3>>& frames,
+                                          int threads = 1);
 
 //! "3, 7-9, 12": a sorted list of frame numbers with runs shortened.
 std::string format_frame_list(const std::vector<int>& frames);

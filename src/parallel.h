@@ -32,6 +32,10 @@ inline int hardware_threads() {
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
+//! The thread count an option asks for: `requested`, or hardware_threads()
+//! for 0 (the default of --threads).
+inline int threads_for(int requested) { return requested > 0 ? requested : hardware_threads(); }
+
 //! Threads kept waiting for work, for parallel_for and run_side_by_side:
 //! starting a thread and joining it took 55 us on this project's machine,
 //! handing work to a waiting one and hearing back 15 us, and the twisted
@@ -151,13 +155,14 @@ class WorkerPool {
   std::vector<Worker*> idle_;
 };
 
-//! Runs body(begin, end) over `threads` ranges covering [0, count); ranges
-//! whose thread cannot be started run on the calling thread.
+//! Runs body(begin, end) over `threads` ranges covering [0, count), each of
+//! at least `smallest` items (the default: for items of a few operations,
+//! below which a thread costs more than it saves); ranges whose thread
+//! cannot be started run on the calling thread.
 //! \pre body does not throw
 template <typename Body>
-void parallel_for(int count, int threads, const Body& body) {
-  constexpr int kSmallest = 1024;  // below this a thread costs more than it saves
-  threads = std::clamp(count / kSmallest, 1, std::max(threads, 1));
+void parallel_for(int count, int threads, const Body& body, int smallest = 1024) {
+  threads = std::clamp(count / std::max(smallest, 1), 1, std::max(threads, 1));
   if (threads == 1) {
     body(0, count);
     return;

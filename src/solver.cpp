@@ -194,7 +194,7 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
     : model(m),
       options(o),
       length_scale(scale),
-      threads(o.threads > 0 ? o.threads : hardware_threads()),
+      threads(threads_for(o.threads)),
       linearization(m, fixed, threads) {
   if (!(options.max_iterations > 0) || !(options.step_tolerance > 0) ||
       !(options.cost_tolerance >= 0) || !(options.remaining_tolerance >= 0) ||

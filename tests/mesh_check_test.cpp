@@ -266,6 +266,24 @@ TEST(MeshCheckFrames, OverlappingCopiesAreListed) {
   EXPECT_EQ(self_intersecting_frames(boxes, frames), std::vector<int>({2, 3}));
 }
 
+// The frames are shared among threads: any count, more threads than frames
+// too, lists the same frames in order.
+TEST(MeshCheckFrames, EveryThreadCountListsTheSameFrames) {
+  const TriangleMesh boxes = with_copy(unit_box(), Vec3(3, 0, 0));
+  std::vector<std::vector<Vec3>> frames;
+  std::vector<int> expected;
+  for (int k = 0; k < 11; ++k) {
+    const double x = (k % 3 == 1) ? 0.5 : 2.0;  // frames 1, 4, 7, 10 overlap
+    if (x < 1) expected.push_back(k);
+    std::vector<Vec3> frame = boxes.positions;
+    for (int v = 8; v < 16; ++v) frame[v] = boxes.positions[v - 8] + Vec3(x, 0.1, 0.1);
+    frames.push_back(frame);
+  }
+  for (const int threads : {1, 2, 3, 16})
+    EXPECT_EQ(self_intersecting_frames(boxes, frames, threads), expected) << threads;
+  EXPECT_TRUE(self_intersecting_frames(boxes, {}, 2).empty());
+}
+
 TEST(MeshCheckFrames, FrameListsShortenRuns) {
   EXPECT_EQ(format_frame_list({}), "");
   EXPECT_EQ(format_frame_list({4}), "4");
