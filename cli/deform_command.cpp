@@ -173,7 +173,8 @@ int run_deform(const std::vector<std::string>& args) {
   if (!s.quiet) {
     const bool volume_requested = s.deformation.stiffness.volume > 0;
     for (const MeshFile& example : examples)
-      for (const std::string& note : keyframe_notes(rest, example, volume_requested))
+      for (const std::string& note : keyframe_notes(rest, example, volume_requested,
+                                                    threads_for(s.deformation.solver.threads)))
         std::fprintf(stderr, "%s\n", note.c_str());
   }
 

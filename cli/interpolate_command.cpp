@@ -327,7 +327,8 @@ int run_interpolate(const std::vector<std::string>& args) {
     interpolation.rigid_pin_group_names.push_back(file);
   }
   const bool volume_requested = s.volume_given && s.interpolation.stiffness.volume > 0;
-  for (const std::string& note : keyframe_notes(source, target, volume_requested))
+  for (const std::string& note : keyframe_notes(source, target, volume_requested,
+                                                threads_for(s.interpolation.solver.threads)))
     if (!s.quiet) std::fprintf(stderr, "%s\n", note.c_str());
   std::unique_ptr<FrameLog> log;
   if (!s.log.empty()) log = std::make_unique<FrameLog>(s.log);

@@ -1,14 +1,20 @@
 #include "keyframes.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "errors.h"
 #include "mesh_check.h"
 #include "mesh_io.h"
+#include "parallel.h"
 #include "pins.h"
 #include "validation.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <map>
 
 namespace shellmorph {
@@ -109,9 +115,33 @@ MeshFile load_keyframe(const std::string& path, const MeshFile* reference,
 }
 
 std::vector<std::string> keyframe_notes(const MeshFile& source, const MeshFile& target,
-                                        bool volume_requested) {
-  const MeshFindings a = inspect_mesh(source);
-  const MeshFindings b = inspect_mesh(target);
+                                        bool volume_requested, int threads) {
+  MeshFindings a, b;
+  std::exception_ptr source_failure, target_failure;
+  run_side_by_side(
+      threads > 1,
+      [&] {
+        try {
+          a = inspect_mesh(source);
+        } catch (...) {
+          source_failure = std::current_exception();
+        }
+      },
+      [&] {
+        try {
+          b = inspect_mesh(target);
+        } catch (...) {
+          target_failure = std::current_exception();
+        }
+      });
+#ifdef __GLIBC__
+  // The helper thread's malloc arena keeps what its inspection freed: 88 MB
+  // on the 100k-vertex tube, which the solve after it cannot reuse (peak RSS
+  // 1,797 instead of 1,709 MB; returned, 1,681).
+  if (threads > 1) malloc_trim(0);
+#endif
+  if (source_failure) std::rethrow_exception(source_failure);
+  if (target_failure) std::rethrow_exception(target_failure);
   std::vector<std::string> notes;
   // Connectivity is shared, so these are said once, of the source.
   note_open(source, a, volume_requested, notes);

@@ -26,9 +26,11 @@ MeshFile load_keyframe(const std::string& path, const MeshFile* reference = null
 //! naming the file; no line twice.
 //! \param volume_requested the user chose a volume stiffness > 0 (an open
 //!        surface is then a warning, not a note)
+//! \param threads above 1: the two keyframes are inspected side by side
+//!        (the 100k-vertex tube's pair: 1.95 s one after the other)
 //! \pre both keyframes loaded by load_keyframe, `target` against `source`.
 std::vector<std::string> keyframe_notes(const MeshFile& source, const MeshFile& target,
-                                        bool volume_requested);
+                                        bool volume_requested, int threads = 1);
 
 //! Reads pin lists (file vertex numbers of `mesh`'s file) and returns the
 //! sorted, unique welded vertex numbers they name.

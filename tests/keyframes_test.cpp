@@ -129,6 +129,24 @@ TEST(KeyframesNotes, VolumeChangingSignIsAWarning) {
       << warning;
 }
 
+// With threads the two keyframes are inspected side by side: the same notes
+// in the same order, both files' findings included.
+TEST(KeyframesNotes, TheSameNotesOnTwoThreads) {
+  TriangleMesh boxes = unit_box();
+  for (const Vec3& p : unit_box().positions) boxes.positions.push_back(p + Vec3(3, 0, 0));
+  for (const Triangle& t : unit_box().triangles)
+    boxes.triangles.push_back({t[0] + 8, t[1] + 8, t[2] + 8});
+  boxes.positions.push_back(Vec3(9, 9, 9));  // on no face
+  TriangleMesh crossing = boxes;
+  for (int v = 8; v < 16; ++v) crossing.positions[v] -= Vec3(2.5, -0.2, -0.2);
+  const MeshFile a = make_mesh_file("a.obj", boxes), b = make_mesh_file("b.obj", crossing);
+  const std::vector<std::string> one = keyframe_notes(a, b, true, 1);
+  EXPECT_EQ(keyframe_notes(a, b, true, 2), one);
+  EXPECT_EQ(keyframe_notes(b, a, true, 3), keyframe_notes(b, a, true, 1));
+  only_note_with(one, "intersects itself");
+  only_note_with(one, "components");
+}
+
 TEST(LoadHandles, MapsFileVerticesOntoTheWeldedMesh) {
   // The box with vertex 0 written twice (file vertex 8 is a copy used by one
   // triangle): welded, they are one point.
