@@ -38,7 +38,7 @@ class JobProcesses {
   struct Job {
     int tag;
     pid_t pid;
-    int error_fd;  //!< the read end of its standard error, -1 once at its end
+    int error_fd;  //!< the read end of its standard error (closed when it ends)
     std::string messages;
   };
   static EndedJob reap(Job& job);

@@ -119,21 +119,8 @@ std::vector<std::string> keyframe_notes(const MeshFile& source, const MeshFile& 
   MeshFindings a, b;
   std::exception_ptr source_failure, target_failure;
   run_side_by_side(
-      threads > 1,
-      [&] {
-        try {
-          a = inspect_mesh(source);
-        } catch (...) {
-          source_failure = std::current_exception();
-        }
-      },
-      [&] {
-        try {
-          b = inspect_mesh(target);
-        } catch (...) {
-          target_failure = std::current_exception();
-        }
-      });
+      threads > 1, [&] { source_failure = exception_of([&] { a = inspect_mesh(source); }); },
+      [&] { target_failure = exception_of([&] { b = inspect_mesh(target); }); });
 #ifdef __GLIBC__
   // The helper thread's malloc arena keeps what its inspection freed: 88 MB
   // on the 100k-vertex tube, which the solve after it cannot reuse (peak RSS

@@ -386,7 +386,7 @@ std::vector<int> self_intersecting_frames(const TriangleMesh& mesh,
       workers, workers,
       [&](int first_worker, int end_worker) {
         for (int w = first_worker; w < end_worker; ++w) {
-          try {
+          failures[w] = exception_of([&] {
             Surface surface;
             for (const Vec3& p : mesh.positions) surface.add_vertex(to_point(p));
             for (const Triangle& t : mesh.triangles) {
@@ -399,9 +399,7 @@ std::vector<int> self_intersecting_frames(const TriangleMesh& mesh,
                 surface.point(v) = to_point(frames[k][v]);
               intersects[k] = PMP::does_self_intersect(surface) ? 1 : 0;
             }
-          } catch (...) {  // parallel_for's bodies must not throw: rethrown below
-            failures[w] = std::current_exception();
-          }
+          });
         }
       },
       1);

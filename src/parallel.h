@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <system_error>
@@ -35,6 +36,19 @@ inline int hardware_threads() {
 //! The thread count an option asks for: `requested`, or hardware_threads()
 //! for 0 (the default of --threads).
 inline int threads_for(int requested) { return requested > 0 ? requested : hardware_threads(); }
+
+//! Runs work() and returns what it threw, or null: for the bodies given to
+//! parallel_for and run_side_by_side, which must not throw; the caller
+//! rethrows once they are done.
+template <typename Work>
+std::exception_ptr exception_of(const Work& work) noexcept {
+  try {
+    work();
+  } catch (...) {
+    return std::current_exception();
+  }
+  return nullptr;
+}
 
 //! Threads kept waiting for work, for parallel_for and run_side_by_side:
 //! starting a thread and joining it took 55 us on this project's machine,

@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -22,6 +24,25 @@ bool wait_for(const std::atomic<bool>& flag) {
     std::this_thread::yield();
   }
   return true;
+}
+
+// A body that throws on a helper thread hands its exception back to the
+// caller, which rethrows it once both are done.
+TEST(Parallel, ExceptionOfKeepsWhatABodyThrew) {
+  int ran = 0;
+  EXPECT_EQ(exception_of([&] { ++ran; }), nullptr);
+  std::exception_ptr own, beside;
+  run_side_by_side(
+      true, [&] { own = exception_of([&] { ++ran; }); },
+      [&] { beside = exception_of([] { throw std::runtime_error("beside failed"); }); });
+  EXPECT_EQ(ran, 2);
+  EXPECT_EQ(own, nullptr);
+  ASSERT_NE(beside, nullptr);
+  try {
+    std::rethrow_exception(beside);
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "beside failed");
+  }
 }
 
 TEST(Parallel, EveryIndexOnceForEveryThreadCount) {

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -17,8 +18,6 @@ namespace shellmorph {
 namespace {
 
 void make_file(const std::string& path) { std::ofstream(path) << "contents\n"; }
-
-bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
 TEST(SignalCleanup, ASignalRemovesTheRegisteredFilesAndEndsTheProcessByIt) {
   for (const int signal : {SIGTERM, SIGINT, SIGHUP, SIGPIPE, SIGXCPU}) {
@@ -60,7 +59,7 @@ TEST(SignalCleanup, AnInheritedIgnoredSignalStaysIgnored) {
     make_file(dir / "a");
     const RemovedOnSignal a(dir / "a");
     ::raise(SIGHUP);
-    ::_exit(exists(dir / "a") ? 7 : 8);
+    ::_exit(std::filesystem::exists(dir / "a") ? 7 : 8);
   });
   EXPECT_EQ(end.signal, 0);
   EXPECT_EQ(end.exit_code, 7);
@@ -93,7 +92,10 @@ TEST(SignalCleanup, AForkedChildLeavesItsParentsFiles) {
       const RemovedOnSignal childs(dir / "childs");
       ::raise(SIGTERM);
     });
-    ::_exit(child.signal == SIGTERM && exists(dir / "parents") && !exists(dir / "childs") ? 0 : 9);
+    ::_exit(child.signal == SIGTERM && std::filesystem::exists(dir / "parents") &&
+                    !std::filesystem::exists(dir / "childs")
+                ? 0
+                : 9);
   });
   EXPECT_EQ(end.exit_code, 0);
 }

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "child_process.h"
@@ -13,8 +14,6 @@
 
 namespace shellmorph {
 namespace {
-
-bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
 //! Sets TMPDIR for the life of the object.
 class TemporaryDirectorySetting {
@@ -44,9 +43,9 @@ TEST(StdinInput, TheTemporaryIsInTmpdirWithTheExtensionAndGoesWithTheObject) {
     path = file.path();
     EXPECT_EQ(path.rfind(dir / "shellmorph-", 0), 0u) << path;
     EXPECT_EQ(path.substr(path.size() - 4), ".obj");
-    EXPECT_TRUE(exists(path));
+    EXPECT_TRUE(std::filesystem::exists(path));
   }
-  EXPECT_FALSE(exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 // A signal while the solve runs on a spooled input, or while a spooled
