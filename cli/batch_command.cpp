@@ -20,7 +20,8 @@ namespace shellmorph::cli {
 namespace {
 
 const char* const kHelp =
-    "usage: shellmorph batch JOBS.jsonl [--shard I/N] [--jobs N] [--threads N] [--quiet]\n"
+    "usage: shellmorph batch JOBS.jsonl [--shard I/N] [--jobs N] [--threads N]\n"
+    "                        [--quiet]\n"
     "\n"
     "Runs the interpolate jobs of a manifest in order (or N at a time: --jobs),\n"
     "one JSON object a line:\n"

@@ -24,7 +24,8 @@ int run_deform(const std::vector<std::string>& args);
 //! `volume_given` records whether the user chose nu.
 bool read_stiffness(OptionReader& reader, Stiffness& stiffness, bool& volume_given);
 
-extern const char* const kStiffnessHelp;
+//! The help lines of those three options, their texts starting at `column`.
+std::string stiffness_help(size_t column);
 
 //! Reads --max-iterations, --solver or --threads if the current argument is
 //! one of them. \throw UsageError for a bad value

@@ -11,7 +11,8 @@ namespace shellmorph::cli {
 namespace {
 
 const char* const kHelp =
-    "usage: shellmorph compare A B [--tolerance REL] [--absolute FLOOR] [--max-reports N]\n"
+    "usage: shellmorph compare A B [--tolerance REL] [--absolute FLOOR]\n"
+    "                          [--max-reports N]\n"
     "\n"
     "Golden-file comparison of two glTF files (.gltf or .glb, either against either).\n"
     "The JSON must have the same structure and values (numbers compared by value,\n"

@@ -53,7 +53,8 @@ const char* const kHelp =
     "                     self-intersections (and two of them the factorization\n"
     "                     and the triangular solves); 0 = one per CPU this process\n"
     "                     may run on (default); the output is the same for every N\n"
-    "  -q, --quiet        print no notes or warnings (the report still goes to stdout)\n"
+    "  -q, --quiet        print no notes or warnings (the report still goes to\n"
+    "                     stdout)\n"
     "  -h, --help         this text\n"
     "\n"
     "Nothing is written unless the solve succeeded; an existing OUT is replaced only\n"
@@ -152,7 +153,7 @@ int run_deform(const std::vector<std::string>& args) {
   bool help = false;
   const DeformSettings s = parse(args, help);
   if (help) {
-    std::printf(kHelp, kStiffnessHelp);
+    std::printf(kHelp, stiffness_help(21).c_str());
     return 0;
   }
   std::vector<std::string> inputs = {s.rest, s.handles};

@@ -39,7 +39,7 @@ int run_energy(const std::vector<std::string>& args) {
     if (!reader.at_option()) {
       files.push_back(reader.positional());
     } else if (reader.flag("--help", "-h")) {
-      std::printf(kHelp, kStiffnessHelp);
+      std::printf(kHelp, stiffness_help(17).c_str());
       return 0;
     } else if (reader.value("--t", text)) {
       t = parse_number("--t", text, 0, 1);

@@ -28,7 +28,8 @@ namespace shellmorph::cli {
 namespace {
 
 const char* const kHelp =
-    "usage: shellmorph interpolate SOURCE TARGET [KEYFRAME...] -o OUT.{gltf,glb} [options]\n"
+    "usage: shellmorph interpolate SOURCE TARGET [KEYFRAME...] -o OUT.{gltf,glb}\n"
+    "                              [options]\n"
     "\n"
     "Solves the frames between SOURCE (t = 0) and TARGET (t = 1), two meshes with\n"
     "the same vertices and faces (OBJ, OFF, PLY, STL, glTF or GLB), and writes one\n"
@@ -37,9 +38,10 @@ const char* const kHelp =
     "'-', standard input, in the format of --input-format.\n"
     "\n"
     "options:\n"
-    "  -o, --output OUT   the animation; .glb (binary) or .gltf (JSON, embedded data);\n"
-    "                     '-' writes GLB to standard output\n"
-    "  --input-format F   the format of an input given as '-': obj, off, ply, stl, glb\n"
+    "  -o, --output OUT   the animation; .glb (binary) or .gltf (JSON, embedded\n"
+    "                     data); '-' writes GLB to standard output\n"
+    "  --input-format F   the format of an input given as '-': obj, off, ply, stl,\n"
+    "                     glb\n"
     "  --pins FILE        vertices that follow the keyframes linearly: 0-based\n"
     "                     indices, a-b ranges, # comments; may be repeated\n"
     "  --times T0,T1,...  keyframe times in seconds (one per keyframe); frames at\n"
@@ -51,10 +53,12 @@ const char* const kHelp =
     "                     positions, slerped; may be repeated, one group each\n"
     "  --frames N         frames including both keyframes, 2 to 257 in one file\n"
     "                     (default 24); more need --split-every or --frames-dir only\n"
-    "  --split-every T    write OUT as OUT_part001.EXT, OUT_part002.EXT, ... of at most\n"
-    "                     T morph targets each (1 to 256); part p starts at frame p*T\n"
-    "  --frames-dir DIR   also (or, without -o, only) write every frame as its own mesh,\n"
-    "                     DIR/frame_0000.obj ..., in the source file's vertex order\n"
+    "  --split-every T    write OUT as OUT_part001.EXT, OUT_part002.EXT, ... of at\n"
+    "                     most T morph targets each (1 to 256); part p starts at\n"
+    "                     frame p*T\n"
+    "  --frames-dir DIR   also (or, without -o, only) write every frame as its own\n"
+    "                     mesh, DIR/frame_0000.obj ..., in the source file's vertex\n"
+    "                     order\n"
     "  --frames-format F  obj (default: v, vt, vn, f) or ply (positions and faces)\n"
     "  --mesh NAME        glTF keyframes with several meshes: the mesh to use, by\n"
     "                     name or index (both keyframes)\n"
@@ -67,8 +71,9 @@ const char* const kHelp =
     "                     goes on for K more before the frame is split (default 10)\n"
     "  --ease CURVE       timing: linear (default), in, out, in-out, or a CSS cubic\n"
     "                     Bezier x1,y1,x2,y2; maps frame k/(N-1) to the time t\n"
-    "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve each\n"
-    "                     frame with stock Ceres instead, for comparison (slower)\n"
+    "  --solver S         shellmorph (default); ceres-cgnr or ceres-cholesky solve\n"
+    "                     each frame with stock Ceres instead, for comparison\n"
+    "                     (slower)\n"
     "  --threads N        threads evaluating the energy and checking the frames for\n"
     "                     self-intersections (and two of them the factorization\n"
     "                     and the triangular solves); 0 = one per CPU this process\n"
@@ -312,7 +317,7 @@ int run_interpolate(const std::vector<std::string>& args) {
   bool help = false;
   const InterpolateSettings s = parse(args, help);
   if (help) {
-    std::printf(kHelp, kStiffnessHelp);
+    std::printf(kHelp, stiffness_help(21).c_str());
     return 0;
   }
   check_output(s);

@@ -25,7 +25,8 @@ const char* const kHelp =
     "  --size WxH         the whole sheet in pixels (default 1600x240); the tiles\n"
     "                     share the width\n"
     "  --compare-linear   draw the linear blend of the first and last frame faintly\n"
-    "                     (blue) behind each frame, the baseline the solver improves on\n"
+    "                     (blue) behind each frame, the baseline the solver improves\n"
+    "                     on\n"
     "  -h, --help         this text\n"
     "\n"
     "exit codes: 0 success, 1 usage, 2 bad input, 4 cannot write\n";

@@ -60,6 +60,28 @@ for spelling in --help -h; do
     '--t T' '--stretch L' '--bend M' '--volume N' -- "$SHELLMORPH" energy "$spelling"
 done
 
+echo "# every help text fits 80 columns, its option texts in one column"
+#! description_column TEXT_FILE PATTERN: the column (1-based) where the text
+#! of the option line matching PATTERN starts, after its name and argument.
+description_column() {
+  grep -E -m1 -- "$2" "$1" | awk '{ match($0, /^  -[^ ]*( [A-Z]+)?( |, -[^ ]*)? +/); print RLENGTH + 1 }'
+}
+for command in "" interpolate deform energy check compare batch preview; do
+  run_command "$SHELLMORPH" $command --help
+  widest=$(awk '{ if (length($0) > w) w = length($0) } END { print w + 0 }' "$OUT_FILE")
+  check "shellmorph ${command:+$command }--help: widest line $widest columns (at most 80)" \
+    -- test "$widest" -le 80
+done
+for command in interpolate deform energy; do
+  run_command "$SHELLMORPH" $command --help
+  help_column=$(description_column "$OUT_FILE" '^  -h, --help')
+  for option in --stretch --bend --volume; do
+    column=$(description_column "$OUT_FILE" "^  $option ")
+    check "shellmorph $command --help: $option's text in column $column, as --help's ($help_column)" \
+      -- test "$column" = "$help_column"
+  done
+done
+
 echo "# shellmorph --version"
 version=$(sed -n 's/^project(shellmorph VERSION \([0-9.]*\).*/\1/p' "$PROJECT/CMakeLists.txt")
 run_command "$SHELLMORPH" --version
