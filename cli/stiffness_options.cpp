@@ -13,7 +13,9 @@ std::string stiffness_help(size_t column) {
        "stiffness nu of enclosed volume, closed meshes only (default 1000). Only the ratios "
        "matter; see shellmorph(1). A closed shape squashed at constant volume dents: --volume~10 "
        "keeps it smooth (its volume then gives, up to 8~% for a ball squashed to 60~%)"}};
-  constexpr size_t kWidth = 80;  // '~' is a space that does not break the line
+  // Lines of at most kWidth columns; a '~' in a text is a space where the
+  // line does not break.
+  constexpr size_t kWidth = 80;
   std::string help;
   for (const auto& option : options) {
     std::string line = std::string("  ") + option[0];
