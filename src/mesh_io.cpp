@@ -841,6 +841,11 @@ void check_ply_entry(const std::string& path, const DataLine& line, const PlyEle
       if (word >= line.words.size()) fail("too few numbers (expected one per property)");
       if (!parse_whole(line.words[word], value))
         fail("'" + std::string(line.words[word].substr(0, 40)) + "' is not a number");
+      // OpenMesh's reader cannot read "nan" or "inf" either: it stops there.
+      if (!std::isfinite(value)) {
+        fail("'" + std::string(line.words[word].substr(0, 40)) +
+             "' is not a finite number (expected finite numbers)");
+      }
     }
   }
   if (word != line.words.size()) {
@@ -850,8 +855,10 @@ void check_ply_entry(const std::string& path, const DataLine& line, const PlyEle
 }
 
 //! OpenMesh's ASCII PLY reader does not notice missing entries and, on a
-//! word that is not a number, stops advancing and fills memory. Every entry
-//! is checked first, one per line.
+//! word that is not a number (or is "nan" or "inf", which its stream does not
+//! read), stops advancing and reads uninitialized memory: lists of millions
+//! of entries, 23 GiB before the kernel killed it. Every entry is checked
+//! first, one per line.
 void check_ply_ascii_data(const std::string& path, const std::string& bytes, std::size_t data_start,
                           const std::vector<PlyElement>& elements) {
   const int header_lines =

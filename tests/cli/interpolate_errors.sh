@@ -91,6 +91,7 @@ EOF
 sed 's/^v 1.0 1.0 1.0$/v nan 1.0 1.0/' "$BOX" >"$IN/nan.obj"
 sed 's/^v 1.5 0.0 1.0$/v 1.5 0.0 inf/' "$PULLED" >"$IN/inf.obj"
 sed 's/^1.0 1.0 1.0$/1.0 nan 1.0/' "$IN/box.ply" >"$IN/nan.ply"
+sed 's/^0.0 1.0 0.0$/0.0 inf 0.0/' "$IN/box.ply" >"$IN/inf.ply"
 # Three triangles on the edge between vertices 0 and 1.
 cat >"$IN/fin.obj" <<'EOF'
 v 0 0 0
@@ -169,9 +170,11 @@ expect_rejected 2 "cut_vertices.ply: cannot read" -- "$IN/cut_vertices.ply" "$PU
 expect_rejected 2 "cut_binary.ply: cannot read" -- "$IN/cut_binary.ply" "$PULLED"
 expect_rejected 2 "nan.obj:10:" "vertex 7 has a non-finite coordinate" -- "$IN/nan.obj" "$PULLED"
 expect_rejected 2 "inf.obj:8:" "vertex 5 has a non-finite coordinate" -- "$BOX" "$IN/inf.obj"
-# Likewise a "nan" in an ASCII PLY: refused, but OpenMesh's reader then reads
-# uninitialized faces and the message is about face 0 (see the report).
-expect_rejected 2 "nan.ply: " -- "$IN/nan.ply" "$PULLED"
+# Likewise a "nan" or "inf" in an ASCII PLY, refused before OpenMesh's reader,
+# which does not read them and then read uninitialized memory (out of memory,
+# or a message about face 0, by chance).
+expect_rejected 2 "nan.ply:17: vertex 7: 'nan' is not a finite number" -- "$IN/nan.ply" "$PULLED"
+expect_rejected 2 "inf.ply:12: vertex 2: 'inf' is not a finite number" -- "$BOX" "$IN/inf.ply"
 expect_rejected 2 "fin.obj: edge (0, 1) is shared by 3 faces" "manifold" -- "$IN/fin.obj" "$IN/fin.obj"
 
 echo "# command line"
