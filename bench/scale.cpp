@@ -7,14 +7,15 @@
 //   bench_scale --header
 //   bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]
 //               [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]
-//               [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]
-//               [--remaining-tolerance R] [--energies]
+//               [--solve-frames K] [--no-subspace] [--no-quasi-newton] [--stretch L]
+//               [--bend M] [--volume N] [--remaining-tolerance R] [--energies]
 //
 // --solve-frames K solves only the first K in-between frames of the N-frame
 // animation (same spacing in t, so each solve is as hard as in the full run)
 // and averages over those; for slow baselines on large meshes.
-// --no-subspace turns the solver's subspace steps off (SolverOptions::subspace),
-// to measure what they gain. --stretch, --bend and --volume are the
+// --no-subspace and --no-quasi-newton turn the solver's subspace and
+// quasi-Newton steps off (SolverOptions::subspace, ::quasi_newton), to
+// measure what they gain. --stretch, --bend and --volume are the
 // stiffnesses, as in shellmorph interpolate (defaults the same).
 // --remaining-tolerance is SolverOptions::remaining_tolerance (the
 // convergence test's estimate of the energy still to gain), to measure what
@@ -50,6 +51,7 @@ struct Arguments {
   int threads = 0;
   int solve_frames = 0;  //!< 0: all in-between frames
   bool subspace = true;
+  bool quasi_newton = true;
   bool energies = false;  //!< one line a frame on standard error
   double remaining_tolerance = SolverOptions().remaining_tolerance;
   Stiffness stiffness;
@@ -62,8 +64,8 @@ const char kUsage[] =
     "usage: bench_scale --header\n"
     "       bench_scale NAME SOURCE TARGET [--pins FILE] [--frames N]\n"
     "                   [--solver shellmorph|ceres-cgnr|ceres-cholesky] [--threads N]\n"
-    "                   [--solve-frames K] [--no-subspace] [--stretch L] [--bend M] [--volume N]\n"
-    "                   [--remaining-tolerance R] [--energies]\n";
+    "                   [--solve-frames K] [--no-subspace] [--no-quasi-newton] [--stretch L]\n"
+    "                   [--bend M] [--volume N] [--remaining-tolerance R] [--energies]\n";
 
 bool parse(int argc, char** argv, Arguments& a) {
   std::vector<std::string> positionals;
@@ -82,6 +84,8 @@ bool parse(int argc, char** argv, Arguments& a) {
       a.solve_frames = std::stoi(argv[++i]);
     else if (arg == "--no-subspace")
       a.subspace = false;
+    else if (arg == "--no-quasi-newton")
+      a.quasi_newton = false;
     else if (arg == "--energies")
       a.energies = true;
     else if (arg == "--remaining-tolerance" && has_value)
@@ -121,7 +125,8 @@ void print_header() {
       "solves + CG, evaluation; setup: outside the frames;\n"
       "# frm: frames, K/N when only the first K in-between frames of N were solved;\n"
       "# edge_%%, vol_%%: worst frame's relative RMS edge-length and volume error; lin_*: linear "
-      "blend's; nc: frames not converged; sub/fr: subspace steps per frame;\n"
+      "blend's; nc: frames not converged; sub/fr, qn/fr: subspace and quasi-Newton steps per "
+      "frame;\n"
       "# cg/fr: conjugate-gradient iterations per frame, one solve with the factor each (its "
       "single-precision copy until that fails in a solve); ex/fr: steps per frame solved "
       "directly by the exact factor, once the copy has failed;\n"
@@ -129,11 +134,11 @@ void print_header() {
       "than in both keyframes: the warning of interpolate); fold_%%: the worst frame's such "
       "edges, %% of all\n");
   std::printf(
-      "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s %7s "
-      "%6s %5s %6s\n",
+      "%-14s %7s %5s %-14s %5s %5s %8s %8s %6s %7s %7s %7s %6s %7s %8s %8s %8s %8s %3s %6s %5s "
+      "%7s %6s %5s %6s\n",
       "mesh", "verts", "frm", "solver", "it/fr", "fa/fr", "s/frame", "s/fact", "ratio", "fact_s",
       "cg_s", "eval_s", "setup", "RSS_MiB", "edge_%", "vol_%", "lin_edge", "lin_vol", "nc",
-      "sub/fr", "cg/fr", "ex/fr", "dents", "fold_%");
+      "sub/fr", "qn/fr", "cg/fr", "ex/fr", "dents", "fold_%");
 }
 
 //! The linear blend of the keyframes at t.
@@ -191,6 +196,7 @@ int run(const Arguments& a) {
   options.solver.backend = backend(a.solver);
   options.solver.threads = a.threads;
   options.solver.subspace = a.subspace;
+  options.solver.quasi_newton = a.quasi_newton;
   options.solver.remaining_tolerance = a.remaining_tolerance;
   options.stiffness = a.stiffness;
   int not_converged = 0;
@@ -225,7 +231,7 @@ int run(const Arguments& a) {
   const double rss = peak_rss_mib();
 
   double iterations = 0, factorizations = 0, seconds = 0, fact_s = 0, cg_s = 0, eval_s = 0,
-         subspace = 0, cg = 0, exact = 0;
+         subspace = 0, quasi_newton = 0, cg = 0, exact = 0;
   for (const FrameReport& r : result.reports) {
     iterations += r.solve.iterations;
     factorizations += r.solve.factorizations;
@@ -234,6 +240,7 @@ int run(const Arguments& a) {
     cg_s += r.solve.solve_seconds;
     eval_s += r.solve.evaluation_seconds;
     subspace += r.solve.subspace_steps;
+    quasi_newton += r.solve.quasi_newton_steps;
     cg += r.solve.preconditioned_iterations;
     exact += r.solve.exact_steps;
   }
@@ -248,12 +255,13 @@ int run(const Arguments& a) {
                                  : std::to_string(a.frames);
   std::printf(
       "%-14s %7d %5s %-14s %5.2f %5.2f %8.4f %8.4f %6.2f %7.4f %7.4f %7.4f %6.2f %7.0f %8.4f "
-      "%8.4f %8.3f %8.3f %3d %6.2f %7.1f %6.2f %5d %6.2f\n",
+      "%8.4f %8.3f %8.3f %3d %6.2f %5.2f %7.1f %6.2f %5d %6.2f\n",
       a.name.c_str(), source.mesh.vertex_count(), frames.c_str(), a.solver.c_str(), iterations / n,
       factorizations / n, per_frame, per_factorization,
       per_factorization > 0 ? per_frame / per_factorization : 0.0, fact_s / n, cg_s / n, eval_s / n,
       total - seconds, rss, 100 * e.edge, 100 * e.volume, 100 * e.blend_edge, 100 * e.blend_volume,
-      not_converged, subspace / n, cg / n, exact / n, e.dented_frames, 100 * e.folded);
+      not_converged, subspace / n, quasi_newton / n, cg / n, exact / n, e.dented_frames,
+      100 * e.folded);
   std::fflush(stdout);
   return 0;
 }

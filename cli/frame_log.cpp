@@ -54,6 +54,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
                                            field("iterations", r.solve.iterations),
                                            field("factorizations", r.solve.factorizations),
                                            field("subspace_steps", r.solve.subspace_steps),
+                                           field("quasi_newton_steps", r.solve.quasi_newton_steps),
                                            field("stretch", e.stretch),
                                            field("bend", e.bend),
                                            field("volume", e.volume),
@@ -72,6 +73,7 @@ void FrameLog::write_frame(const FrameReport& r, const SegmentModel& segment,
   iterations_ += r.solve.iterations;
   factorizations_ += r.solve.factorizations;
   subspace_steps_ += r.solve.subspace_steps;
+  quasi_newton_steps_ += r.solve.quasi_newton_steps;
   solves_ += r.solves;
   continuations_ += r.continuations;
   damped_restarts_ += r.damped_restarts;
@@ -89,7 +91,8 @@ void FrameLog::write_summary(int frames, double seconds) {
       field("solves", solves_) + "," + field("continuations", continuations_) + "," +
       field("damped_restarts", damped_restarts_) + "," + field("iterations", iterations_) + "," +
       field("factorizations", factorizations_) + "," + field("subspace_steps", subspace_steps_) +
-      "," + field("max_edge_length_error", max_edge_error_) + "," +
+      "," + field("quasi_newton_steps", quasi_newton_steps_) + "," +
+      field("max_edge_length_error", max_edge_error_) + "," +
       field("max_dihedral_error", max_dihedral_error_) + "," +
       field("max_volume_error", max_volume_error_) + "," + field("max_folded_edges", max_folded_) +
       "," + field("solve_seconds", solve_seconds_) + "," + field("seconds", seconds) + "," +

@@ -36,7 +36,8 @@ class FrameLog {
   std::FILE* file_ = nullptr;
   bool failed_ = false;
   int solved_ = 0, converged_ = 0, iterations_ = 0, factorizations_ = 0, solves_ = 0;
-  int continuations_ = 0, damped_restarts_ = 0, subspace_steps_ = 0, max_folded_ = 0;
+  int continuations_ = 0, damped_restarts_ = 0, subspace_steps_ = 0, quasi_newton_steps_ = 0,
+      max_folded_ = 0;
   double solve_seconds_ = 0, max_edge_error_ = 0, max_dihedral_error_ = 0, max_volume_error_ = 0;
 };
 

@@ -302,12 +302,14 @@ void report_frame(const FrameReport& report, int frames, bool verbose, bool quie
     std::fprintf(
         stderr,
         "frame %d/%d t=%.4f solves=%d continuations=%d iterations=%d factorizations=%d (%.3fs) "
-        "cg=%d (%.3fs) subspace=%d evaluation %.3fs energy=%.6g -> %.6g %.3fs\n",
+        "cg=%d (%.3fs) subspace=%d quasi-newton=%d evaluation %.3fs energy=%.6g -> %.6g "
+        "%.3fs\n",
         report.frame, frames - 1, report.t, report.solves, report.continuations,
         report.solve.iterations, report.solve.factorizations, report.solve.factorization_seconds,
         report.solve.preconditioned_iterations, report.solve.solve_seconds,
-        report.solve.subspace_steps, report.solve.evaluation_seconds, report.solve.initial_energy,
-        report.solve.final_energy, report.seconds);
+        report.solve.subspace_steps, report.solve.quasi_newton_steps,
+        report.solve.evaluation_seconds, report.solve.initial_energy, report.solve.final_energy,
+        report.seconds);
   }
 }
 

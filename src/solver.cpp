@@ -4,6 +4,7 @@
 #include "errors.h"
 #include "linearization.h"
 #include "parallel.h"
+#include "quasi_newton.h"
 #include "sparse_cholesky.h"
 
 #include <Eigen/Cholesky>
@@ -87,12 +88,42 @@ constexpr double kSubspaceGain = 0.1;
 //! carried, 41.
 constexpr double kLowestCarriedDamping = 1e-4;
 
+//! Quasi-Newton steps (SolverOptions::quasi_newton). After a solve's first
+//! step the energy still to gain lies mostly along the shell's soft modes,
+//! where J^T J's curvature is off (the camel's Gauss-Newton steps lower the
+//! energy 1.2 to 1.7 times as much as their model says) and each
+//! Gauss-Newton step gains a fixed fraction of what is left. A quasi-Newton
+//! step costs one solve with the factor and one linearization; a
+//! Gauss-Newton step a linearization, an energy and two to three
+//! conjugate-gradient iterations (a solve and a product each). They keep
+//! this many pairs of moves and gradient changes,...
+constexpr int kQuasiNewtonPairs = 5;
+//! ...take over only where the decrease their step predicts, -g.d, is at
+//! most this fraction of the energy: further away the factor, made before
+//! the first step moved the shape, is too far from the Hessian. Measured
+//! with bench_scale, 24 frames, without this test: the 100k-vertex tube's
+//! first six frames took 9.7 iterations a frame instead of 3.0 (its first
+//! steps remove 98 % of the energy), the squashed 10k sphere 129 instead of
+//! 56. With it both take the same factorizations as without quasi-Newton
+//! steps; of the camel's 22 solves, 20 offer them at 4e-7 to 1.1e-5 of the
+//! energy, one at 2.3e-4 and one (declined) at 2e3.
+constexpr double kQuasiNewtonReach = 1e-3;
+//! ...and give way to Gauss-Newton after this many steps in a solve, or at
+//! a step that does not lower the energy by 1e-4 of -g.d within
+//! kQuasiNewtonTrials lengths (1, then the minimum of the parabola through
+//! the energies, a tenth to a half of the last length).
+constexpr int kQuasiNewtonSteps = 8;
+constexpr int kQuasiNewtonTrials = 4;
+
 }  // namespace
 
 struct FrameSolver::Impl {
   Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale, const SolverOptions& o);
 
   bool factorize(double damping);
+  //! The last linearization's diagonal of J^T J into undamped_diagonal, and
+  //! the damping's scale D from it.
+  void save_diagonal();
   //! Makes the preconditioner for the new factor, and returns it applied to
   //! `rhs`: the exact solution of the damped normal equations (one solve
   //! with the factor for both: its triangular solves are bound by reading
@@ -178,15 +209,41 @@ struct FrameSolver::Impl {
   bool model_was_off = false;
   //! The damping the last solve ended with (0 before the first).
   double carried_damping = 0;
-  //! The last solve's last two accepted decreases, for a resumed solve's
-  //! rate test.
-  double kept_decrease = 0, kept_decrease_before = 0;
+  //! A solve's last two accepted decreases of the energy, for the rate of
+  //! linear convergence (0: none yet).
+  struct Decreases {
+    double last = 0, before = 0;
+  };
+  //! The last solve's, for a resumed solve's rate test.
+  Decreases kept_decreases;
   //! positions + a step + b last_move, for the unknowns (last_move unused
   //! when b is 0).
   void combine(const std::vector<Vec3>& positions, const Eigen::VectorXd& step, double a, double b,
                std::vector<Vec3>& out) const;
   bool subspace_step(const std::vector<Vec3>& positions, double energy, const Eigen::VectorXd& step,
                      double step_energy, std::vector<Vec3>& out, double& out_energy);
+
+  //! After an accepted step that lowered the energy by `decrease` to
+  //! `energy`: whether the energy tests of SolverOptions say the solve has
+  //! converged (with the reason in `result`); otherwise the decrease is kept.
+  bool energy_converged(double decrease, double energy, Decreases& decreases,
+                        FrameResult& result) const;
+
+  //! Whether the next step may be a quasi-Newton one (kQuasiNewtonSteps).
+  bool quasi_newton_ready() const;
+  enum class QuasiNewtonOutcome {
+    declined,   //!< Gauss-Newton takes the step; the solve stays linearized at `positions`
+    accepted,   //!< a step taken, linearized there
+    converged,  //!< the solve is done (result.reason says why)
+  };
+  //! One quasi-Newton step from `positions` (at `energy`, linearized there).
+  //! `trial`: scratch, equal to `positions` on entry and on return.
+  QuasiNewtonOutcome quasi_newton_step(std::vector<Vec3>& positions, double& energy,
+                                       std::vector<Vec3>& trial, double step_limit, double& damping,
+                                       Decreases& decreases, FrameResult& result);
+  QuasiNewtonMemory quasi_newton{kQuasiNewtonPairs};
+  int quasi_newton_steps = 0;      //!< in this solve
+  bool quasi_newton_over = false;  //!< declined once: Gauss-Newton for the rest of the solve
 };
 
 FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, double scale,
@@ -214,6 +271,16 @@ FrameSolver::Impl::Impl(const ShellModel& m, const std::vector<bool>& fixed, dou
     max_conjugate_gradients =
         static_cast<int>(std::lround(options.max_conjugate_gradients * scale));
   }
+}
+
+void FrameSolver::Impl::save_diagonal() {
+  if (unknowns == 0) return;  // only alpha is unknown
+  undamped_diagonal.resize(unknowns);
+  damping_scale.resize(unknowns);
+  linearization.hessian_diagonal(undamped_diagonal);
+  const double largest = *std::max_element(undamped_diagonal.begin(), undamped_diagonal.end());
+  const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
+  for (int i = 0; i < unknowns; ++i) damping_scale[i] = std::max(undamped_diagonal[i], floor);
 }
 
 // Factors J^T J + damping D, D the diagonal of J^T J floored (Marquardt's
@@ -440,19 +507,15 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     result.reason = "the starting shape has a collapsed triangle";
     return result;
   }
-  undamped_diagonal.resize(unknowns);
-  damping_scale.resize(unknowns);
-  auto save_diagonal = [&] {
-    if (unknowns == 0) return;  // only alpha is unknown
-    linearization.hessian_diagonal(undamped_diagonal);
-    const double largest = *std::max_element(undamped_diagonal.begin(), undamped_diagonal.end());
-    const double floor = 1e-9 * std::max(largest, std::numeric_limits<double>::min());
-    for (int i = 0; i < unknowns; ++i) damping_scale[i] = std::max(undamped_diagonal[i], floor);
-  };
   save_diagonal();
 
   std::vector<Vec3> trial = positions, subspace = positions;
-  if (!resume) secant_valid = model_was_off = false;
+  if (!resume) {
+    secant_valid = model_was_off = false;
+    quasi_newton.clear();
+    quasi_newton_steps = 0;
+    quasi_newton_over = false;
+  }
   double damping = options.initial_damping;
   if (resume && carried_damping > 0)
     damping = carried_damping;
@@ -462,12 +525,15 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
   double damping_growth = 2;
   const double step_limit = options.step_tolerance * length_scale;
   std::vector<double> trial_alpha = alpha ? *alpha : std::vector<double>();
-  // The energy decreases of the last two accepted steps, for the rate of
-  // linear convergence (0: none yet).
-  double last_decrease = resume ? kept_decrease : 0;
-  double decrease_before = resume ? kept_decrease_before : 0;
+  Decreases decreases = resume ? kept_decreases : Decreases();
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
+    if (alpha == nullptr && quasi_newton_ready()) {
+      const QuasiNewtonOutcome outcome =
+          quasi_newton_step(positions, energy, trial, step_limit, damping, decreases, result);
+      if (outcome == QuasiNewtonOutcome::converged) break;
+      if (outcome == QuasiNewtonOutcome::accepted) continue;
+    }
     // Reuse the last factorization as a preconditioner while it keeps the
     // conjugate gradients short; refactor when it has gone stale.
     Eigen::VectorXd step, alpha_step;
@@ -639,25 +705,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       const double decrease = energy - trial_energy;
       positions.swap(trial);
       energy = trial_energy;
-      if (decrease <= options.cost_tolerance * energy || energy <= 1e-30) {
-        result.converged = true;
-        result.reason = "energy decrease below tolerance";
-        break;
-      }
-      // Gauss-Newton converges only linearly when the residuals stay large:
-      // successive decreases shrink by a rate q < 1, and the energy still to
-      // gain is about decrease * q / (1 - q). Taking q as the larger of the
-      // last two ratios keeps one lucky step from stopping the solve.
-      if (last_decrease > 0 && decrease_before > 0) {
-        const double rate = std::max(decrease / last_decrease, last_decrease / decrease_before);
-        if (rate < 1 && decrease * rate <= options.remaining_tolerance * (1 - rate) * energy) {
-          result.converged = true;
-          result.reason = "remaining energy decrease below tolerance";
-          break;
-        }
-      }
-      decrease_before = last_decrease;
-      last_decrease = decrease;
+      if (energy_converged(decrease, energy, decreases, result)) break;
       damping *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
       damping = std::max(damping, 1e-15);
       damping_growth = 2;
@@ -673,6 +721,7 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
       if (alpha == nullptr) {
         gradient_change += gradient;
         secant_valid = true;
+        if (options.quasi_newton) quasi_newton.add(last_move, gradient_change);
       }
       save_diagonal();
       trial = positions;
@@ -711,9 +760,125 @@ FrameResult FrameSolver::Impl::solve(const ShellQuantities& new_targets,
     result.reason = "iteration limit (" + std::to_string(options.max_iterations) + ") reached";
   result.final_energy = energy;
   result.final_damping = carried_damping = damping;
-  kept_decrease = last_decrease;
-  kept_decrease_before = decrease_before;
+  kept_decreases = decreases;
   return result;
+}
+
+bool FrameSolver::Impl::energy_converged(double decrease, double energy, Decreases& decreases,
+                                         FrameResult& result) const {
+  if (decrease <= options.cost_tolerance * energy || energy <= 1e-30) {
+    result.converged = true;
+    result.reason = "energy decrease below tolerance";
+    return true;
+  }
+  // Gauss-Newton converges only linearly when the residuals stay large:
+  // successive decreases shrink by a rate q < 1, and the energy still to
+  // gain is about decrease * q / (1 - q). Taking q as the larger of the
+  // last two ratios keeps one lucky step from stopping the solve.
+  if (decreases.last > 0 && decreases.before > 0) {
+    const double rate = std::max(decrease / decreases.last, decreases.last / decreases.before);
+    if (rate < 1 && decrease * rate <= options.remaining_tolerance * (1 - rate) * energy) {
+      result.converged = true;
+      result.reason = "remaining energy decrease below tolerance";
+      return true;
+    }
+  }
+  decreases.before = decreases.last;
+  decreases.last = decrease;
+  return false;
+}
+
+bool FrameSolver::Impl::quasi_newton_ready() const {
+  return options.quasi_newton && factor_valid && !quasi_newton_over && !quasi_newton.empty() &&
+         quasi_newton_steps < kQuasiNewtonSteps;
+}
+
+// Limited-memory BFGS with (J^T J + damping D + U U^T)^-1 of the last
+// factorization as its initial matrix, from the pairs of this solve's
+// accepted moves (its first, Gauss-Newton, step's included). Measured with
+// bench_scale, 24 frames, against Gauss-Newton steps throughout (iterations
+// a frame; the fastest ratio of three alternating runs): the twisted camel
+// 5.18 instead of 3.86, 2.40 instead of 2.54; the armadillo 2.45, 1.61
+// instead of 2.36, 1.77; the finger pair 2.32, 2.20 instead of 2.23, 2.33;
+// the 1k tube 2.09, 1.89 instead of 2.09, 2.05; the 10k tube 2.27, 1.42
+// instead of 2.23, 1.43; the cactus 1.18, 1.53 instead of 1.18, 1.59; the
+// elephant 1.50, 1.99 instead of 1.27, 1.93. The factorizations a frame
+// are the same in each, and in the 100k tube's first six frames (3.17
+// instead of 3.00 iterations). The squashed spheres, whose paths any change
+// of rounding moves: 2.5k the same counts, 10k 73.3 iterations and 10.3
+// factorizations a frame instead of 66.6 and 9.4 (ratio 30.1 against 27.0).
+FrameSolver::Impl::QuasiNewtonOutcome FrameSolver::Impl::quasi_newton_step(
+    std::vector<Vec3>& positions, double& energy, std::vector<Vec3>& trial, double step_limit,
+    double& damping, Decreases& decreases, FrameResult& result) {
+  Eigen::VectorXd step;
+  {
+    ScopedTimer timer(result.solve_seconds);
+    step = -quasi_newton.apply(gradient, [&](const Eigen::VectorXd& v) {
+      return precondition(v, rounded_preconditioner);
+    });
+  }
+  const double slope = gradient.dot(step);  // the energy's along the step
+  if (!(slope < 0 && -slope <= kQuasiNewtonReach * energy)) {
+    quasi_newton_over = true;
+    return QuasiNewtonOutcome::declined;
+  }
+  // The energy still to gain by the model whose minimum the step is.
+  if (-0.5 * slope <= options.remaining_tolerance * energy) {
+    result.converged = true;
+    result.reason = "energy the quasi-Newton step predicts below tolerance";
+    return QuasiNewtonOutcome::converged;
+  }
+  double longest = 0;
+  for (int u = 0; u < unknowns; u += 3) longest = std::max(longest, step.segment<3>(u).norm());
+  const Eigen::VectorXd start_gradient = gradient;
+  double length = 1;
+  for (int k = 0; k < kQuasiNewtonTrials; ++k) {
+    combine(positions, step, length, 0, trial);
+    double trial_energy;
+    {
+      ScopedTimer timer(result.evaluation_seconds);
+      assembled = false;
+      trial_energy = linearization.linearize(trial, gradient, volume_rows);
+    }
+    const bool short_step = !(length * longest > step_limit);
+    if (!(trial_energy <= energy + 1e-4 * length * slope) &&
+        !(short_step && trial_energy <= energy)) {
+      const double curvature = trial_energy - energy - length * slope;
+      const double minimum = std::isfinite(trial_energy) && curvature > 0
+                                 ? -0.5 * slope * length * length / curvature
+                                 : 0.25 * length;
+      length = std::clamp(minimum, 0.1 * length, 0.5 * length);
+      continue;
+    }
+    const double decrease = energy - trial_energy;
+    positions.swap(trial);
+    trial = positions;
+    energy = trial_energy;
+    save_diagonal();
+    last_move = length * step;
+    gradient_change = gradient - start_gradient;
+    secant_valid = true;
+    quasi_newton.add(last_move, gradient_change);
+    ++quasi_newton_steps;
+    ++result.quasi_newton_steps;
+    // As a Gauss-Newton step whose model was right would, so that the next
+    // solve starts from the damping such steps leave.
+    damping = std::max(damping / 3, 1e-15);
+    if (short_step) {
+      result.converged = true;
+      result.reason = "step below tolerance";
+      return QuasiNewtonOutcome::converged;
+    }
+    return energy_converged(decrease, energy, decreases, result) ? QuasiNewtonOutcome::converged
+                                                                 : QuasiNewtonOutcome::accepted;
+  }
+  trial = positions;
+  {
+    ScopedTimer timer(result.evaluation_seconds);
+    linearization.linearize(positions, gradient, volume_rows);
+  }
+  quasi_newton_over = true;
+  return QuasiNewtonOutcome::declined;
 }
 
 double conjugate_gradient_scale(double flops, double entries) {
@@ -735,6 +900,7 @@ void add_solve(FrameResult& total, const FrameResult& r, bool first) {
   total.preconditioned_iterations += r.preconditioned_iterations;
   total.exact_steps += r.exact_steps;
   total.subspace_steps += r.subspace_steps;
+  total.quasi_newton_steps += r.quasi_newton_steps;
   total.final_energy = r.final_energy;
   total.final_damping = r.final_damping;
   total.converged = r.converged;

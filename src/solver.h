@@ -44,6 +44,13 @@ struct SolverOptions {
   //! and the last move, built from the measured curvatures (solver.cpp).
   //! Off only to measure what it gains.
   bool subspace = true;
+  //! Once a solve has come close (the step its quasi-Newton model predicts
+  //! would lower the energy by at most 1e-3 of it), its steps are
+  //! limited-memory BFGS with the factor as the initial matrix: one solve
+  //! with it and one linearization a step, where a Gauss-Newton step takes
+  //! a linearization and a few conjugate-gradient iterations (solver.cpp).
+  //! Off only to measure what it gains.
+  bool quasi_newton = true;
   //! Levenberg-Marquardt damping at the start of a solver's first solve,
   //! relative to the diagonal of J^T J; small, because warm starts begin
   //! close.
@@ -75,7 +82,8 @@ struct FrameResult {
   //! Steps solved by the exact factor because its single-precision copy
   //! failed (and, with the example weights unknown, every step).
   int exact_steps = 0;
-  int subspace_steps = 0;  //!< accepted steps improved on the plane of the last move
+  int subspace_steps = 0;      //!< accepted steps improved on the plane of the last move
+  int quasi_newton_steps = 0;  //!< accepted quasi-Newton steps (SolverOptions::quasi_newton)
   double initial_energy = 0;
   double final_energy = 0;
   //! Levenberg-Marquardt damping (relative to J^T J's diagonal) at the end:

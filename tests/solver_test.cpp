@@ -454,5 +454,33 @@ TEST(Solver, ConjugateGradientLimitsGrowOnlyForCostlyFactorizations) {
   EXPECT_EQ(conjugate_gradient_scale(1e6, 0), 1.0);
 }
 
+TEST(Solver, QuasiNewtonStepsEndSolvesAtTheSameEnergies) {
+  // The squashed sphere's residuals stay large, so its solves end on
+  // quasi-Newton steps; with them each frame must end within 1e-6 of the
+  // energy that Gauss-Newton steps alone reach (the man page's tolerance,
+  // SOLVER AND CONVERGENCE), and without them none is taken.
+  const TriangleMesh sphere = icosphere(2);
+  const TriangleMesh squashed = squashed_to_60_percent(sphere);
+  Interpolation result[2];
+  for (const bool quasi_newton : {false, true}) {
+    InterpolationOptions options;
+    options.frames = 8;
+    options.solver.quasi_newton = quasi_newton;
+    result[quasi_newton] = interpolate(sphere, squashed, {}, options);
+  }
+  ASSERT_EQ(result[0].reports.size(), result[1].reports.size());
+  int steps = 0;
+  for (size_t i = 0; i < result[0].reports.size(); ++i) {
+    const FrameResult& without = result[0].reports[i].solve;
+    const FrameResult& with = result[1].reports[i].solve;
+    EXPECT_TRUE(with.converged) << "frame " << i + 1 << ": " << with.reason;
+    EXPECT_EQ(without.quasi_newton_steps, 0);
+    EXPECT_NEAR(with.final_energy, without.final_energy, 1e-6 * without.final_energy)
+        << "frame " << i + 1;
+    steps += with.quasi_newton_steps;
+  }
+  EXPECT_GT(steps, 0);
+}
+
 }  // namespace
 }  // namespace shellmorph

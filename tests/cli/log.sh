@@ -25,13 +25,13 @@ check_log() {
 import json, re, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 frame_keys = ["type", "frame", "segment", "t", "solves", "continuations", "damped_restarts",
-              "iterations", "factorizations", "subspace_steps", "stretch", "bend", "volume",
-              "energy",
+              "iterations", "factorizations", "subspace_steps", "quasi_newton_steps", "stretch",
+              "bend", "volume", "energy",
               "edge_length_error", "dihedral_error", "volume_error", "folded_edges", "seconds",
               "converged"]
 summary_keys = ["type", "frames", "solved_frames", "converged_frames", "solves", "continuations",
                 "damped_restarts", "iterations", "factorizations", "subspace_steps",
-                "max_edge_length_error",
+                "quasi_newton_steps", "max_edge_length_error",
                 "max_dihedral_error", "max_volume_error", "max_folded_edges", "solve_seconds",
                 "seconds", "converged"]
 frames = [l for l in lines if l["type"] == "frame"]
@@ -43,7 +43,8 @@ for f in frames:
 s = lines[-1]
 assert list(s) == summary_keys, list(s)
 assert s["solved_frames"] == len(frames) and s["iterations"] == sum(f["iterations"] for f in frames)
-for key in ("solves", "continuations", "damped_restarts", "factorizations", "subspace_steps"):
+for key in ("solves", "continuations", "damped_restarts", "factorizations", "subspace_steps",
+            "quasi_newton_steps"):
     assert s[key] == sum(f[key] for f in frames), key
 assert s["max_folded_edges"] == max(f["folded_edges"] for f in frames)
 manual = open(sys.argv[2]).read()
