@@ -17,8 +17,8 @@ namespace shellmorph {
 //! Optimization, algorithm 7.4), with a given initial inverse Hessian.
 class QuasiNewtonMemory {
  public:
-  //! \param pairs  how many (s, y) are kept, the oldest dropped first; at
-  //!               least 1
+  //! \param pairs  how many (s, y) are kept, the oldest dropped first
+  //! \throw SolverError if `pairs` is below 1
   explicit QuasiNewtonMemory(int pairs);
 
   void clear();
