@@ -45,10 +45,12 @@ struct SolverOptions {
   //! Off only to measure what it gains.
   bool subspace = true;
   //! Once a solve has come close (the step its quasi-Newton model predicts
-  //! would lower the energy by at most 1e-3 of it), its steps are
-  //! limited-memory BFGS with the factor as the initial matrix: one solve
-  //! with it and one linearization a step, where a Gauss-Newton step takes
-  //! a linearization and a few conjugate-gradient iterations (solver.cpp).
+  //! would lower the energy by at most 1e-3 of it; a solve that is not close
+  //! after its first accepted step takes Gauss-Newton steps to its end), its
+  //! steps are limited-memory BFGS with the factor as the initial matrix:
+  //! one solve with it and one linearization a step, where a Gauss-Newton
+  //! step takes a linearization and a few conjugate-gradient iterations
+  //! (solver.cpp).
   //! Off only to measure what it gains.
   bool quasi_newton = true;
   //! Levenberg-Marquardt damping at the start of a solver's first solve,
