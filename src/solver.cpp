@@ -104,9 +104,11 @@ constexpr int kQuasiNewtonPairs = 5;
 //! with bench_scale, 24 frames, without this test: the 100k-vertex tube's
 //! first six frames took 9.7 iterations a frame instead of 3.0 (its first
 //! steps remove 98 % of the energy), the squashed 10k sphere 129 instead of
-//! 56. With it both take the same factorizations as without quasi-Newton
-//! steps; of the camel's 22 solves, 20 offer them at 4e-7 to 1.1e-5 of the
-//! energy, one at 2.3e-4 and one (declined) at 2e3.
+//! 56. With it the 100k tube takes the factorizations it takes without
+//! quasi-Newton steps (1.33 a frame; the sphere's path moves with any change
+//! of rounding, see quasi_newton_step); of the camel's 22 solves, 20 offer
+//! them at 4e-7 to 1.1e-5 of the energy, one at 2.3e-4 and one (declined) at
+//! 2e3.
 constexpr double kQuasiNewtonReach = 1e-3;
 //! ...and give way to Gauss-Newton after this many steps in a solve, or at
 //! a step that does not lower the energy by 1e-4 of -g.d within
